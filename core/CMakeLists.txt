@@ -1,0 +1,20 @@
+# evbatch_core: the pure matching core (paper §3-§5). In-memory data only: no files, JSON,
+# printing or threads. Sources are listed explicitly; one algorithm per header/source pair.
+set(EVBATCH_CORE_SOURCES
+  src/skeleton_graph.cpp
+)
+foreach(optional_source
+    src/skeleton_descriptors.cpp src/mds_embedding.cpp src/simplify_skeleton.cpp
+    src/pair_space.cpp src/electors_search.cpp src/electors_search_reference.cpp src/voting.cpp
+    src/best_elector.cpp src/assignment_baseline.cpp src/match_shapes.cpp)
+  if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${optional_source}")
+    list(APPEND EVBATCH_CORE_SOURCES ${optional_source})
+  endif()
+endforeach()
+add_library(evbatch_core STATIC ${EVBATCH_CORE_SOURCES})
+add_library(evbatch::core ALIAS evbatch_core)
+target_include_directories(evbatch_core PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(evbatch_core PUBLIC Eigen3::Eigen)
+target_compile_features(evbatch_core PUBLIC cxx_std_17)
