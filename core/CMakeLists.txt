@@ -2,11 +2,19 @@
 # printing or threads. Sources are listed explicitly; one algorithm per header/source pair.
 set(EVBATCH_CORE_SOURCES
   src/skeleton_graph.cpp
+  src/skeletal_geodesics.cpp
+  src/skeleton_descriptors.cpp
+  src/mds_embedding.cpp
+  src/feature_graph.cpp
+  src/pruning_tests.cpp
+  src/electors_search.cpp
+  src/electors_search_breadth_first.cpp
+  src/voting.cpp
+  src/assignment_baseline.cpp
+  src/match_shapes.cpp
 )
-foreach(optional_source
-    src/skeleton_descriptors.cpp src/mds_embedding.cpp src/simplify_skeleton.cpp
-    src/pair_space.cpp src/electors_search.cpp src/electors_search_reference.cpp src/voting.cpp
-    src/best_elector.cpp src/assignment_baseline.cpp src/match_shapes.cpp)
+# simplify_skeleton is written in parallel; picked up once present.
+foreach(optional_source src/simplify_skeleton.cpp)
   if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${optional_source}")
     list(APPEND EVBATCH_CORE_SOURCES ${optional_source})
   endif()
@@ -17,4 +25,4 @@ target_include_directories(evbatch_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(evbatch_core PUBLIC Eigen3::Eigen)
-target_compile_features(evbatch_core PUBLIC cxx_std_17)
+target_compile_features(evbatch_core PUBLIC cxx_std_20)

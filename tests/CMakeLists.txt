@@ -9,7 +9,7 @@ function(evbatch_add_test name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main)
-  target_compile_features(${name} PRIVATE cxx_std_17)
+  target_compile_features(${name} PRIVATE cxx_std_20)
   target_compile_definitions(${name} PRIVATE
     EVBATCH_SHARED_DIR="${EVBATCH_SHARED_DIR}"
     EVBATCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
@@ -18,7 +18,8 @@ function(evbatch_add_test name)
 endfunction()
 
 add_subdirectory(support)
-foreach(suite core mesh eval pipeline e2e)
+set(EVBATCH_TEST_SUITES "core;mesh;eval;pipeline;e2e" CACHE STRING "Test suites to build")
+foreach(suite IN LISTS EVBATCH_TEST_SUITES)
   if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${suite}/CMakeLists.txt")
     add_subdirectory(${suite})
   endif()

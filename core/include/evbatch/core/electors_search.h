@@ -1,0 +1,91 @@
+#pragma once
+// Electors selection (paper §4): a combinatorial search over sets of feature pairs with the
+// cascade of pruning tests T1-T4; every set at level >= 4 that passes is an elector, and each
+// elector casts one vote per pair (§5, eq. 3).
+//
+// The paper expands the tree breadth-first and ran out of memory at deep levels (Table 1, "n/a").
+// search_electors enumerates the same tree depth-first and votes on the fly, so memory is
+// O(depth * |P||Q| / 64 + |P||Q|) however many electors there are. T1 and T2 are precomputed
+// into bit sets over pairs; a child's candidates are its parent's ANDed with one row.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "evbatch/core/feature_graph.h"
+#include "evbatch/core/pruning_tests.h"
+
+namespace evbatch {
+
+struct ElectorsSearchOptions {
+  double epsilon_c = 0.5;    // eps_C: relative difference bound of T1 and T2 (§4.2)
+  double epsilon_rd = 1.0;   // eps_RD: rotation distortion bound of T4 (§4.2)
+  int t4_pair_count = 3;     // d: earlier pairs that define A_pq in T4 (§4.2)
+  int t2_from_level = 2;     // first level T2 acts at (the paper's Table 1: level 2)
+  int t4_from_level = 4;     // first level T4 acts at (Table 1: level 4; needs d + 1 pairs)
+  int elector_min_level = 4; // sets at this level and deeper are electors (§4.2)
+  bool enable_t1 = true;     // ablation switches
+  bool enable_t2 = true;
+  bool enable_t3 = true;
+  bool enable_t4 = true;
+  // Allow junction-terminal pairs after level 1. The paper does not say; level 1 is always
+  // junction-junction (§4.1). Scoring only ever labels same-kind pairs correct.
+  bool allow_mixed_pairs = false;
+  double t4_degenerate_tolerance = 1e-6;  // relative singular value below which T4 rejects
+  int max_level = 0;                      // deepest level expanded; 0 = no limit
+  // Caps: 0 = none. When one is hit the search stops and the result says so (never silently).
+  std::int64_t max_electors = 0;
+  std::int64_t max_tree_nodes = 0;
+  double time_limit_seconds = 0.0;  // makes results timing-dependent: off by default
+  // User constraints (§6, Limitations): pairs that must appear in every elector. They form the
+  // first levels of every path and are not tested; the search continues below them.
+  std::vector<FeaturePair> required_pairs;
+  // Also find the elector with the largest summed score (the paper's "straightforward
+  // solution", §5): a second identical pass over the tree.
+  bool find_best_elector = false;
+};
+
+struct LevelStatistics {
+  int level = 0;
+  std::int64_t candidates = 0;   // pairs considered (1-1 and order allowed) at this level
+  std::int64_t rejected_t1 = 0;  // rejected by each test, in cascade order
+  std::int64_t rejected_t2 = 0;
+  std::int64_t rejected_t3 = 0;
+  std::int64_t rejected_t4 = 0;
+  std::int64_t t4_degenerate = 0;  // of rejected_t4, those with a rank-deficient configuration
+  std::int64_t tree_nodes = 0;     // accepted sets at this level (Table 1)
+  // With a correct-pair mask: pairs summed over this level's sets, and how many were correct
+  // (Table 2's percentage is correct_pairs / pairs_in_sets).
+  std::int64_t pairs_in_sets = 0;
+  std::int64_t correct_pairs = 0;
+};
+
+struct ElectorsSearchResult {
+  int p_count = 0;
+  int q_count = 0;
+  std::vector<std::int64_t> votes;  // s_ij at [p * q_count + q] (eq. 3)
+  std::int64_t electors = 0;
+  std::int64_t tree_nodes = 0;      // all accepted sets, every level
+  std::vector<LevelStatistics> levels;  // levels[k - 1] is level k
+  bool truncated = false;           // a cap was hit: votes cover part of the tree
+  std::string truncation_reason;    // which cap, e.g. "max_electors (1000000)"
+  std::vector<FeaturePair> best_elector;  // with find_best_elector
+  std::int64_t best_elector_score = 0;
+  double seconds = 0.0;
+};
+
+// correct_pairs (optional): |P| x |Q| mask, 1 where (p, q) is a ground-truth pair, for the
+// per-level correctness statistics only; it never influences the search.
+// Throws std::invalid_argument on invalid graphs, options or required pairs.
+[[nodiscard]] ElectorsSearchResult search_electors(
+    const FeatureGraph& P, const FeatureGraph& Q, const ElectorsSearchOptions& options = {},
+    const std::vector<std::uint8_t>* correct_pairs = nullptr);
+
+// The paper's breadth-first expansion, written plainly from the test definitions. It keeps
+// every set of a level in memory; max_frontier_sets (0 = none) caps that and is reported.
+// A reference for search_electors: both give the same per-level counts and votes.
+[[nodiscard]] ElectorsSearchResult search_electors_breadth_first(
+    const FeatureGraph& P, const FeatureGraph& Q, const ElectorsSearchOptions& options = {},
+    const std::vector<std::uint8_t>* correct_pairs = nullptr, std::int64_t max_frontier_sets = 0);
+
+}  // namespace evbatch

@@ -1,0 +1,49 @@
+#pragma once
+// The per-model input of the matcher: feature nodes with their descriptors (§4.2) and their
+// pose-normalised positions. Built once per model; the search reads nothing else.
+
+#include <Eigen/Core>
+#include <vector>
+
+#include "evbatch/core/mds_embedding.h"
+#include "evbatch/core/skeleton_descriptors.h"
+#include "evbatch/core/skeleton_graph.h"
+
+namespace evbatch {
+
+struct FeatureGraph {
+  std::vector<FeatureKind> kind;     // feature index -> kind; junctions first
+  int junction_count = 0;
+  std::vector<int> skeletal_index;   // feature index -> skeletal node
+  std::vector<double> centricity;    // normalised to [0, 1] (T1)
+  Eigen::MatrixXd path_length;       // normalised skeletal geodesic between features (T2, T3)
+  Eigen::MatrixXd path_radius;       // normalised average path radius (T2)
+  std::vector<double> radius;        // local radius of each feature node, model units
+  Eigen::Matrix3Xd position;         // original model coordinates
+  Eigen::Matrix3Xd embedded;         // MDS pose-normalised coordinates (T4), size-normalised
+
+  [[nodiscard]] int size() const { return static_cast<int>(kind.size()); }
+  [[nodiscard]] bool is_junction(int f) const { return f < junction_count; }
+  // Throws std::invalid_argument when sizes disagree or values are non-finite.
+  void validate() const;
+};
+
+struct FeatureGraphOptions {
+  SkeletonDescriptorOptions descriptors;
+  MdsOptions mds;
+  // Embed every skeletal node (the paper embeds the skeleton) rather than only the feature nodes.
+  // Feature-only embedding is faster on dense skeletons but bends long limbs less faithfully.
+  bool embed_all_skeletal_nodes = true;
+};
+
+struct FeatureGraphResult {
+  FeatureGraph graph;
+  MdsResult mds;  // iterations, stress; positions cleared to save memory
+  double descriptor_seconds = 0.0;
+  double mds_seconds = 0.0;
+};
+
+[[nodiscard]] FeatureGraphResult build_feature_graph(const SkeletonGraph& skeleton,
+                                                     const FeatureGraphOptions& options = {});
+
+}  // namespace evbatch

@@ -1,0 +1,52 @@
+#pragma once
+// The four pruning tests of the electors search (paper §4.2), one function each, evaluated
+// directly from their definitions. The depth-first search precomputes T1 and T2 into bit sets
+// and keeps T3's nearest junctions incrementally; these plain forms are its reference.
+
+#include <Eigen/Core>
+#include <vector>
+
+#include "evbatch/core/feature_graph.h"
+
+namespace evbatch {
+
+struct FeaturePair {
+  int p = -1;  // feature index in the first model (P-hat)
+  int q = -1;  // feature index in the second model (Q-hat)
+  friend bool operator==(const FeaturePair& a, const FeaturePair& b) {
+    return a.p == b.p && a.q == b.q;
+  }
+};
+
+// |a - b| / ((a + b) / 2); 0 when both are 0 (equal values never differ).
+[[nodiscard]] double relative_difference(double a, double b);
+
+// T1 node centricity: keep (p, q) when the relative centricity difference is <= epsilon_c.
+[[nodiscard]] bool passes_centricity_test(const FeatureGraph& P, const FeatureGraph& Q,
+                                          FeaturePair pair, double epsilon_c);
+
+// T2 path length and path radius (eqs. 1, 2) between the candidate and one earlier pair.
+[[nodiscard]] bool passes_path_test(const FeatureGraph& P, const FeatureGraph& Q,
+                                    FeaturePair candidate, FeaturePair earlier, double epsilon_c);
+
+// T3 local topology: the closest junctions (by skeletal geodesic) of p_k and q_k among the nodes
+// already in the set must form one of its pairs, when both exist. Ties: the earlier pair wins.
+[[nodiscard]] bool passes_topology_test(const FeatureGraph& P, const FeatureGraph& Q,
+                                        const std::vector<FeaturePair>& set, FeaturePair candidate);
+
+// T4 rotation distortion RD = max(RD_pq, RD_qp) of the best-fit linear map between the vectors
+// from the candidate to the last d pairs of the set, in the pose-normalised embedding.
+// RD_pq = ||A_pq - R_pq||_F with R_pq the polar rotation, negated when det = -1 (a reflection
+// then costs at least 2 sqrt(3)). +infinity when either side's vectors are (nearly) coplanar
+// (relative singular value below degenerate_tolerance): the map is then undetermined.
+[[nodiscard]] double rotation_distortion(const FeatureGraph& P, const FeatureGraph& Q,
+                                         const std::vector<FeaturePair>& set, FeaturePair candidate,
+                                         int d, double degenerate_tolerance = 1e-6);
+
+// RD of the linear map taking columns of `from` to columns of `to` (3 x d each), one direction.
+// Exposed for tests; returns +infinity when `from` is rank deficient.
+[[nodiscard]] double one_sided_rotation_distortion(const Eigen::Matrix3Xd& from,
+                                                   const Eigen::Matrix3Xd& to,
+                                                   double degenerate_tolerance = 1e-6);
+
+}  // namespace evbatch

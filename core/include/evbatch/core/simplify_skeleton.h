@@ -1,0 +1,49 @@
+#pragma once
+// Cleans a raw curve skeleton before feature extraction: keeps the largest component, prunes
+// spurious short terminal branches and merges clusters of nearby junctions. Pure graph code.
+
+#include <vector>
+
+#include "evbatch/core/skeleton_graph.h"
+
+namespace evbatch {
+
+struct SimplifySkeletonOptions {
+  // A terminal branch (terminal ... degree-2 nodes ... junction) is pruned when its skeletal
+  // length is below prune_ratio x the junction's radius (dimensionless; 0 disables pruning).
+  double prune_ratio = 3.0;
+  // Two junctions joined by a path of degree-2 nodes shorter than merge_ratio x the larger of
+  // their radii become one node (dimensionless; 0 disables merging).
+  double merge_ratio = 2.0;
+  // Two terminal branches hanging from the same junction whose terminal nodes lie closer than
+  // sibling_ratio x the junction's radius are one feature split in two (an open mouth, a forked
+  // tip): the shorter branch is pruned (dimensionless; 0 disables).
+  double sibling_ratio = 0.0;
+  // Drop every component but the one with the most nodes (ties: lowest node index).
+  bool keep_largest_component = true;
+  // Upper bound on prune/merge rounds; each round removes one branch or merges one pair.
+  int max_operations = 100000;
+};
+
+struct SimplifySkeletonResult {
+  // Nodes keep the relative order of the input; node_vertices are merged lists (ascending).
+  SkeletonGraph skeleton;
+  // For every output node, the input node it stands for (its position and radius are that node's).
+  std::vector<int> source_node;
+  int junctions_before = 0;
+  int terminals_before = 0;
+  int junctions_after = 0;
+  int terminals_after = 0;
+  int components_before = 0;
+  int nodes_dropped_with_components = 0;
+  int branches_pruned = 0;  // short branches and sibling branches together
+  int sibling_branches_pruned = 0;
+  int nodes_pruned = 0;
+  int junctions_merged = 0;  // merge operations (each joins two junctions and their path)
+};
+
+// Preconditions (std::invalid_argument): graph.validate() passes; ratios finite and >= 0.
+[[nodiscard]] SimplifySkeletonResult simplify_skeleton(const SkeletonGraph& graph,
+                                                       const SimplifySkeletonOptions& options = {});
+
+}  // namespace evbatch

@@ -1,0 +1,191 @@
+#include "evbatch/mesh/extract_skeleton.h"
+
+#include <CGAL/AABB_traits.h>
+#include <CGAL/AABB_tree.h>
+#include <CGAL/AABB_triangle_primitive.h>
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Mean_curvature_flow_skeletonization.h>
+#include <CGAL/Surface_mesh.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+
+namespace evbatch::mesh {
+namespace {
+
+using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
+using Point = Kernel::Point_3;
+using Triangle = Kernel::Triangle_3;
+using Mesh = CGAL::Surface_mesh<Point>;
+using Skeletonization = CGAL::Mean_curvature_flow_skeletonization<Mesh>;
+using Skeleton = Skeletonization::Skeleton;
+using TriangleIterator = std::vector<Triangle>::const_iterator;
+using Primitive = CGAL::AABB_triangle_primitive<Kernel, TriangleIterator>;
+using Tree = CGAL::AABB_tree<CGAL::AABB_traits<Kernel, Primitive>>;
+
+double seconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+Point to_point(const Eigen::Vector3d& p) { return Point(p.x(), p.y(), p.z()); }
+
+// Builds a halfedge mesh keeping vertex indices; false when a face cannot be added
+// (the soup is not an oriented 2-manifold).
+bool build_surface_mesh(const TriangleMesh& soup, Mesh* mesh) {
+  mesh->clear();
+  mesh->reserve(soup.vertices.size(), soup.triangles.size() * 3 / 2, soup.triangles.size());
+  for (const auto& p : soup.vertices) mesh->add_vertex(to_point(p));
+  for (const auto& t : soup.triangles) {
+    const auto f = mesh->add_face(Mesh::Vertex_index(t[0]), Mesh::Vertex_index(t[1]),
+                                  Mesh::Vertex_index(t[2]));
+    if (f == Mesh::null_face()) return false;
+  }
+  return true;
+}
+
+std::vector<Triangle> non_degenerate_triangles(const TriangleMesh& mesh,
+                                               std::vector<int>* source_index) {
+  std::vector<Triangle> triangles;
+  triangles.reserve(mesh.triangles.size());
+  for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
+    const auto& tri = mesh.triangles[t];
+    Triangle triangle(to_point(mesh.vertices[tri[0]]), to_point(mesh.vertices[tri[1]]),
+                      to_point(mesh.vertices[tri[2]]));
+    if (triangle.is_degenerate()) continue;
+    triangles.push_back(triangle);
+    if (source_index != nullptr) source_index->push_back(static_cast<int>(t));
+  }
+  return triangles;
+}
+
+}  // namespace
+
+SkeletonExtractionResult extract_skeleton(const TriangleMesh& input,
+                                          const SkeletonExtractionOptions& options) {
+  SkeletonExtractionResult result;
+  result.input_check = check_mesh(input);
+
+  // 1. Repair: pass clean meshes through, wrap the rest.
+  auto start = std::chrono::steady_clock::now();
+  RepairResult repair = repair_mesh(input, result.input_check, options.repair);
+  Mesh mesh;
+  if (!build_surface_mesh(repair.mesh, &mesh)) {
+    if (repair.wrapped) {
+      throw MeshError("<mesh>", "extract_skeleton: alpha wrap output is not an oriented 2-manifold");
+    }
+    RepairOptions forced = options.repair;
+    forced.always_wrap = true;
+    repair = repair_mesh(input, result.input_check, forced);
+    repair.reason = "halfedge construction failed";
+    if (!build_surface_mesh(repair.mesh, &mesh)) {
+      throw MeshError("<mesh>", "extract_skeleton: alpha wrap output is not an oriented 2-manifold");
+    }
+  }
+  result.wrapped = repair.wrapped;
+  result.wrap_reason = repair.reason;
+  result.skeletonised_vertices = static_cast<int>(repair.mesh.vertices.size());
+  result.skeletonised_triangles = static_cast<int>(repair.mesh.triangles.size());
+  result.repair_seconds = seconds_since(start);
+
+  // 2. Mean curvature flow skeleton.
+  start = std::chrono::steady_clock::now();
+  Skeleton skeleton;
+  {
+    const MeshCheck skeletonised_check =
+        repair.wrapped ? check_mesh(repair.mesh) : result.input_check;
+    const McfSkeletonOptions& mcf = options.mcf;
+    Skeletonization skeletonizer(mesh);
+    skeletonizer.set_max_triangle_angle(mcf.max_triangle_angle_degrees * CGAL_PI / 180.0);
+    skeletonizer.set_min_edge_length(mcf.min_edge_length_relative *
+                                     skeletonised_check.bbox_diagonal);
+    skeletonizer.set_max_iterations(static_cast<std::size_t>(std::max(1, mcf.max_iterations)));
+    skeletonizer.set_area_variation_factor(mcf.area_variation_factor);
+    skeletonizer.set_quality_speed_tradeoff(mcf.quality_speed_tradeoff);
+    skeletonizer.set_medially_centered_speed_tradeoff(mcf.medially_centered_speed_tradeoff);
+    skeletonizer.set_is_medially_centered(mcf.is_medially_centered);
+    skeletonizer(skeleton);
+  }
+  result.skeleton_seconds = seconds_since(start);
+
+  const int node_count = static_cast<int>(boost::num_vertices(skeleton));
+  if (node_count == 0) throw MeshError("<mesh>", "extract_skeleton: skeletoniser returned no nodes");
+
+  // 3. Convert: node i = skeleton vertex i (vecS, so index order is the creation order).
+  start = std::chrono::steady_clock::now();
+  SkeletonGraph& graph = result.skeleton;
+  graph.nodes.resize(node_count);
+  std::vector<int> owner(repair.mesh.vertices.size(), -1);  // skeletonised vertex -> node
+  for (int i = 0; i < node_count; ++i) {
+    const auto& vertex = skeleton[static_cast<Skeleton::vertex_descriptor>(i)];
+    graph.nodes[i].position = Eigen::Vector3d(vertex.point.x(), vertex.point.y(), vertex.point.z());
+    for (const auto& mesh_vertex : vertex.vertices) {
+      const std::size_t index = static_cast<std::size_t>(mesh_vertex.idx());
+      if (index < owner.size()) owner[index] = i;
+    }
+  }
+  for (const auto& e : boost::make_iterator_range(boost::edges(skeleton))) {
+    const int a = static_cast<int>(boost::source(e, skeleton));
+    const int b = static_cast<int>(boost::target(e, skeleton));
+    if (a != b) graph.edges.emplace_back(std::min(a, b), std::max(a, b));
+  }
+  std::sort(graph.edges.begin(), graph.edges.end());
+  graph.edges.erase(std::unique(graph.edges.begin(), graph.edges.end()), graph.edges.end());
+
+  // Any skeletonised vertex the skeletoniser did not report goes to the nearest node.
+  for (std::size_t v = 0; v < owner.size(); ++v) {
+    if (owner[v] >= 0) continue;
+    double best = std::numeric_limits<double>::infinity();
+    for (int i = 0; i < node_count; ++i) {
+      const double d = (graph.nodes[i].position - repair.mesh.vertices[v]).squaredNorm();
+      if (d < best) {
+        best = d;
+        owner[v] = i;
+      }
+    }
+  }
+
+  // 4. Input vertices per node. Wrapped: each input vertex goes to the node of the wrap vertex
+  //    that is the nearest corner of the wrap triangle closest to it.
+  graph.node_vertices.assign(node_count, {});
+  if (!repair.wrapped) {
+    for (std::size_t v = 0; v < owner.size(); ++v) graph.node_vertices[owner[v]].push_back(int(v));
+  } else {
+    std::vector<int> wrap_triangle_index;
+    const std::vector<Triangle> wrap_triangles =
+        non_degenerate_triangles(repair.mesh, &wrap_triangle_index);
+    Tree wrap_tree(wrap_triangles.cbegin(), wrap_triangles.cend());
+    wrap_tree.accelerate_distance_queries();
+    for (std::size_t v = 0; v < input.vertices.size(); ++v) {
+      const Eigen::Vector3d& p = input.vertices[v];
+      const auto closest = wrap_tree.closest_point_and_primitive(to_point(p));
+      const auto& tri =
+          repair.mesh.triangles[wrap_triangle_index[closest.second - wrap_triangles.cbegin()]];
+      int nearest_corner = tri[0];
+      for (int k = 1; k < 3; ++k) {
+        if ((repair.mesh.vertices[tri[k]] - p).squaredNorm() <
+            (repair.mesh.vertices[nearest_corner] - p).squaredNorm()) {
+          nearest_corner = tri[k];
+        }
+      }
+      graph.node_vertices[owner[nearest_corner]].push_back(static_cast<int>(v));
+    }
+  }
+
+  // 5. Radius: distance from each node to the input surface.
+  const std::vector<Triangle> input_triangles = non_degenerate_triangles(input, nullptr);
+  if (input_triangles.empty()) {
+    throw MeshError("<mesh>", "extract_skeleton: input has no non-degenerate triangle");
+  }
+  Tree input_tree(input_triangles.cbegin(), input_triangles.cend());
+  input_tree.accelerate_distance_queries();
+  for (auto& node : graph.nodes) {
+    node.radius = std::sqrt(input_tree.squared_distance(to_point(node.position)));
+  }
+  result.radius_seconds = seconds_since(start);
+  graph.validate();
+  return result;
+}
+
+}  // namespace evbatch::mesh

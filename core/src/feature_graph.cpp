@@ -1,0 +1,85 @@
+#include "evbatch/core/feature_graph.h"
+
+#include <chrono>
+#include <stdexcept>
+#include <string>
+
+#include "evbatch/core/skeletal_geodesics.h"
+
+namespace evbatch {
+namespace {
+double seconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+}  // namespace
+
+void FeatureGraph::validate() const {
+  const int f = size();
+  const auto fs = static_cast<Eigen::Index>(f);
+  if (junction_count < 0 || junction_count > f) {
+    throw std::invalid_argument("feature graph: junction_count out of range");
+  }
+  for (int i = 0; i < f; ++i) {
+    if ((kind[i] == FeatureKind::kJunction) != (i < junction_count)) {
+      throw std::invalid_argument("feature graph: junctions must precede terminals (feature " +
+                                  std::to_string(i) + ")");
+    }
+  }
+  if (static_cast<int>(centricity.size()) != f || static_cast<int>(radius.size()) != f ||
+      static_cast<int>(skeletal_index.size()) != f || path_length.rows() != fs ||
+      path_length.cols() != fs || path_radius.rows() != fs || path_radius.cols() != fs ||
+      position.cols() != fs || embedded.cols() != fs) {
+    throw std::invalid_argument("feature graph: descriptor sizes do not match the feature count");
+  }
+  if (!path_length.allFinite() || !path_radius.allFinite() || !embedded.allFinite()) {
+    throw std::invalid_argument("feature graph: non-finite descriptors");
+  }
+}
+
+FeatureGraphResult build_feature_graph(const SkeletonGraph& skeleton,
+                                       const FeatureGraphOptions& options) {
+  FeatureGraphResult result;
+  auto start = std::chrono::steady_clock::now();
+  const SkeletonDescriptors descriptors = compute_skeleton_descriptors(skeleton, options.descriptors);
+  result.descriptor_seconds = seconds_since(start);
+
+  FeatureGraph& g = result.graph;
+  const int f = descriptors.features.size();
+  g.kind = descriptors.features.kind;
+  g.junction_count = descriptors.features.junction_count;
+  g.skeletal_index = descriptors.features.skeletal_index;
+  g.centricity = descriptors.centricity;
+  g.path_length = descriptors.path_length;
+  g.path_radius = descriptors.path_radius;
+  g.radius.resize(f);
+  g.position.resize(3, f);
+  for (int i = 0; i < f; ++i) {
+    const SkeletonNode& node = skeleton.nodes[g.skeletal_index[i]];
+    g.radius[i] = node.radius;
+    g.position.col(i) = node.position;
+  }
+
+  start = std::chrono::steady_clock::now();
+  if (options.embed_all_skeletal_nodes) {
+    const int n = skeleton.node_count();
+    Eigen::Matrix3Xd initial(3, n);
+    for (int v = 0; v < n; ++v) initial.col(v) = skeleton.nodes[v].position;
+    result.mds = mds_embedding(all_pairs_skeletal_geodesics(skeleton), initial, options.mds);
+    g.embedded.resize(3, f);
+    for (int i = 0; i < f; ++i) g.embedded.col(i) = result.mds.positions.col(g.skeletal_index[i]);
+    // Re-centre on the feature nodes so both models' feature sets share an origin convention.
+    g.embedded = g.embedded.colwise() - g.embedded.rowwise().mean();
+  } else {
+    Eigen::MatrixXd target(f, f);
+    for (int i = 0; i < f; ++i) {
+      for (int j = 0; j < f; ++j) target(i, j) = descriptors.path_length(i, j);
+    }
+    result.mds = mds_embedding(target, g.position, options.mds);
+    g.embedded = result.mds.positions;
+  }
+  result.mds.positions.resize(3, 0);
+  result.mds_seconds = seconds_since(start);
+  return result;
+}
+
+}  // namespace evbatch

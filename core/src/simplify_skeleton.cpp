@@ -1,0 +1,256 @@
+#include "evbatch/core/simplify_skeleton.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <set>
+#include <stdexcept>
+#include <string>
+#include <tuple>
+
+namespace evbatch {
+namespace {
+
+// Mutable graph: dead nodes stay in place so indices never shift until the final compaction.
+struct WorkGraph {
+  std::vector<SkeletonNode> nodes;
+  std::vector<std::set<int>> neighbors;  // ordered sets: deterministic iteration
+  std::vector<std::vector<int>> vertices;
+  std::vector<bool> alive;
+
+  [[nodiscard]] int degree(int v) const { return static_cast<int>(neighbors[v].size()); }
+  [[nodiscard]] double length(int a, int b) const {
+    return (nodes[a].position - nodes[b].position).norm();
+  }
+  // Moves `from`'s vertices and neighbours onto `into` and kills `from`.
+  void absorb(int into, int from) {
+    vertices[into].insert(vertices[into].end(), vertices[from].begin(), vertices[from].end());
+    vertices[from].clear();
+    for (int w : neighbors[from]) {
+      neighbors[w].erase(from);
+      if (w != into) {
+        neighbors[w].insert(into);
+        neighbors[into].insert(w);
+      }
+    }
+    neighbors[from].clear();
+    neighbors[into].erase(from);
+    alive[from] = false;
+  }
+};
+
+// A path from `start` through degree-2 nodes to the first node of another degree.
+struct Chain {
+  std::vector<int> interior;  // degree-2 nodes strictly between start and end
+  int end = -1;
+  double length = 0.0;
+};
+
+Chain walk(const WorkGraph& g, int start, int first) {
+  Chain chain;
+  int previous = start;
+  int current = first;
+  chain.length = g.length(start, first);
+  while (g.degree(current) == 2 && current != start) {
+    chain.interior.push_back(current);
+    const auto it = g.neighbors[current].begin();
+    const int next = (*it != previous) ? *it : *std::next(it);
+    chain.length += g.length(current, next);
+    previous = current;
+    current = next;
+  }
+  chain.end = current;
+  return chain;
+}
+
+void count_features(const SkeletonGraph& graph, int* junctions, int* terminals) {
+  const FeatureNodes features = find_feature_nodes(graph);
+  *junctions = features.junction_count;
+  *terminals = features.size() - features.junction_count;
+}
+
+// Shortest terminal branch that should go; false when none.
+bool find_prunable_branch(const WorkGraph& g, double ratio, int* terminal, Chain* branch) {
+  double best = std::numeric_limits<double>::infinity();
+  bool found = false;
+  for (int t = 0; t < static_cast<int>(g.nodes.size()); ++t) {
+    if (!g.alive[t] || g.degree(t) != 1) continue;
+    Chain chain = walk(g, t, *g.neighbors[t].begin());
+    if (g.degree(chain.end) < 3) continue;  // the component is a path: nothing to prune
+    if (chain.length < ratio * g.nodes[chain.end].radius && chain.length < best) {
+      best = chain.length;
+      *terminal = t;
+      *branch = std::move(chain);
+      found = true;
+    }
+  }
+  return found;
+}
+
+// Shorter branch of the closest pair of sibling terminals (same junction); false when none.
+bool find_sibling_branch(const WorkGraph& g, double ratio, int* terminal, Chain* branch) {
+  std::vector<std::vector<std::pair<int, Chain>>> branches_at(g.nodes.size());
+  for (int t = 0; t < static_cast<int>(g.nodes.size()); ++t) {
+    if (!g.alive[t] || g.degree(t) != 1) continue;
+    Chain chain = walk(g, t, *g.neighbors[t].begin());
+    if (g.degree(chain.end) < 3) continue;
+    branches_at[chain.end].emplace_back(t, std::move(chain));
+  }
+  double best = std::numeric_limits<double>::infinity();
+  bool found = false;
+  for (int j = 0; j < static_cast<int>(g.nodes.size()); ++j) {
+    const auto& list = branches_at[j];
+    for (std::size_t a = 0; a < list.size(); ++a) {
+      for (std::size_t b = a + 1; b < list.size(); ++b) {
+        const double gap =
+            (g.nodes[list[a].first].position - g.nodes[list[b].first].position).norm();
+        if (gap >= ratio * g.nodes[j].radius || gap >= best) continue;
+        best = gap;
+        const auto& shorter = list[a].second.length <= list[b].second.length ? list[a] : list[b];
+        *terminal = shorter.first;
+        *branch = shorter.second;
+        found = true;
+      }
+    }
+  }
+  return found;
+}
+
+// Shortest junction-to-junction path that should collapse; false when none.
+bool find_mergeable_pair(const WorkGraph& g, double ratio, int* junction, Chain* path) {
+  double best = std::numeric_limits<double>::infinity();
+  bool found = false;
+  for (int j = 0; j < static_cast<int>(g.nodes.size()); ++j) {
+    if (!g.alive[j] || g.degree(j) < 3) continue;
+    for (int first : g.neighbors[j]) {
+      Chain chain = walk(g, j, first);
+      const int e = chain.end;
+      if (e == j || e < j || g.degree(e) < 3) continue;  // loops, each pair once, junctions only
+      const double local_radius = std::max(g.nodes[j].radius, g.nodes[e].radius);
+      if (chain.length < ratio * local_radius && chain.length < best) {
+        best = chain.length;
+        *junction = j;
+        *path = std::move(chain);
+        found = true;
+      }
+    }
+  }
+  return found;
+}
+
+}  // namespace
+
+SimplifySkeletonResult simplify_skeleton(const SkeletonGraph& graph,
+                                         const SimplifySkeletonOptions& options) {
+  graph.validate();
+  if (!std::isfinite(options.prune_ratio) || options.prune_ratio < 0.0 ||
+      !std::isfinite(options.merge_ratio) || options.merge_ratio < 0.0) {
+    throw std::invalid_argument(
+        "simplify_skeleton: prune_ratio and merge_ratio must be finite and >= 0");
+  }
+  if (!std::isfinite(options.sibling_ratio) || options.sibling_ratio < 0.0) {
+    throw std::invalid_argument("simplify_skeleton: sibling_ratio must be finite and >= 0");
+  }
+  SimplifySkeletonResult result;
+  count_features(graph, &result.junctions_before, &result.terminals_before);
+  const int n = graph.node_count();
+
+  WorkGraph g;
+  g.nodes = graph.nodes;
+  g.neighbors.assign(n, {});
+  for (const auto& [a, b] : graph.edges) {
+    g.neighbors[a].insert(b);
+    g.neighbors[b].insert(a);
+  }
+  g.vertices = graph.node_vertices;
+  g.vertices.resize(n);
+  g.alive.assign(n, true);
+
+  // 1. Largest component; vertices of dropped nodes go to the nearest kept node.
+  const std::vector<int> label = connected_components(graph, &result.components_before);
+  if (options.keep_largest_component && result.components_before > 1) {
+    std::vector<int> size(result.components_before, 0);
+    for (int l : label) ++size[l];
+    const int keep = static_cast<int>(std::max_element(size.begin(), size.end()) - size.begin());
+    for (int v = 0; v < n; ++v) {
+      if (label[v] == keep) continue;
+      int nearest = -1;
+      double best = std::numeric_limits<double>::infinity();
+      for (int w = 0; w < n; ++w) {
+        if (label[w] != keep) continue;
+        const double d = (g.nodes[w].position - g.nodes[v].position).squaredNorm();
+        if (d < best) {
+          best = d;
+          nearest = w;
+        }
+      }
+      g.vertices[nearest].insert(g.vertices[nearest].end(), g.vertices[v].begin(),
+                                 g.vertices[v].end());
+      g.vertices[v].clear();
+      g.neighbors[v].clear();
+      g.alive[v] = false;
+      ++result.nodes_dropped_with_components;
+    }
+  }
+
+  // 2. Alternate: prune the shortest spurious branch, else merge the closest junction pair.
+  for (int operation = 0; operation < options.max_operations; ++operation) {
+    int terminal = -1;
+    Chain chain;
+    if (options.prune_ratio > 0.0 && find_prunable_branch(g, options.prune_ratio, &terminal, &chain)) {
+      // The branch's nodes (and their mesh vertices) fold into the junction it hangs from.
+      g.absorb(chain.end, terminal);
+      for (int v : chain.interior) g.absorb(chain.end, v);
+      ++result.branches_pruned;
+      result.nodes_pruned += 1 + static_cast<int>(chain.interior.size());
+      continue;
+    }
+    int junction = -1;
+    if (options.merge_ratio > 0.0 && find_mergeable_pair(g, options.merge_ratio, &junction, &chain)) {
+      // Keep the more central (larger radius) junction: its position and radius stay exact.
+      const int other = chain.end;
+      const bool keep_other = g.nodes[other].radius > g.nodes[junction].radius;
+      const int representative = keep_other ? other : junction;
+      g.absorb(representative, keep_other ? junction : other);
+      for (int v : chain.interior) g.absorb(representative, v);
+      ++result.junctions_merged;
+      continue;
+    }
+    if (options.sibling_ratio > 0.0 &&
+        find_sibling_branch(g, options.sibling_ratio, &terminal, &chain)) {
+      g.absorb(chain.end, terminal);
+      for (int v : chain.interior) g.absorb(chain.end, v);
+      ++result.branches_pruned;
+      ++result.sibling_branches_pruned;
+      result.nodes_pruned += 1 + static_cast<int>(chain.interior.size());
+      continue;
+    }
+    break;
+  }
+
+  // 3. Compact in input order.
+  std::vector<int> new_index(n, -1);
+  for (int v = 0; v < n; ++v) {
+    if (!g.alive[v]) continue;
+    new_index[v] = static_cast<int>(result.source_node.size());
+    result.source_node.push_back(v);
+  }
+  SkeletonGraph& out = result.skeleton;
+  const bool had_vertices = !graph.node_vertices.empty();
+  for (int v : result.source_node) {
+    out.nodes.push_back(g.nodes[v]);
+    if (had_vertices) {
+      std::vector<int> list = g.vertices[v];
+      std::sort(list.begin(), list.end());
+      out.node_vertices.push_back(std::move(list));
+    }
+    for (int w : g.neighbors[v]) {
+      if (v < w) out.edges.emplace_back(new_index[v], new_index[w]);
+    }
+  }
+  std::sort(out.edges.begin(), out.edges.end());
+  count_features(out, &result.junctions_after, &result.terminals_after);
+  return result;
+}
+
+}  // namespace evbatch

@@ -1,0 +1,219 @@
+#include "evbatch/core/electors_search.h"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <map>
+
+#include "evbatch/core/match_shapes.h"
+#include "synthetic_skeleton.h"
+
+namespace evbatch {
+namespace {
+
+struct NamedGraph {
+  FeatureGraph graph;
+  std::vector<std::string> feature_names;  // by feature index
+};
+
+NamedGraph build(const SkeletonGraph& skeleton, const std::vector<std::string>& node_names) {
+  NamedGraph out;
+  out.graph = build_feature_graph(skeleton).graph;
+  for (int skeletal : out.graph.skeletal_index) out.feature_names.push_back(node_names[skeletal]);
+  return out;
+}
+
+std::vector<std::uint8_t> name_mask(const NamedGraph& a, const NamedGraph& b) {
+  std::vector<std::uint8_t> mask(a.graph.size() * b.graph.size(), 0);
+  for (int p = 0; p < a.graph.size(); ++p)
+    for (int q = 0; q < b.graph.size(); ++q)
+      mask[p * b.graph.size() + q] =
+          !a.feature_names[p].empty() && a.feature_names[p] == b.feature_names[q];
+  return mask;
+}
+
+NamedGraph quadruped(const testing::QuadrupedShape& shape, const Eigen::Matrix3d& rotation,
+                     double scale, bool mirror = false) {
+  std::vector<std::string> names;
+  SkeletonGraph s = testing::make_quadruped(shape, &names);
+  if (mirror) s = testing::mirrored(s);
+  return build(testing::transformed(s, rotation, scale, Eigen::Vector3d(3, -1, 2)), names);
+}
+
+testing::QuadrupedShape bent_shape() {
+  testing::QuadrupedShape bent;
+  bent.fore_leg_swing = 0.5;
+  bent.hind_leg_swing = -0.6;
+  bent.tail_lift = 0.8;
+  bent.neck_lift = 0.9;
+  return bent;
+}
+
+TEST(ElectorsSearch, RotatedScaledBentCopyMatchesIdentityWithoutLeftRightSwitch) {
+  const NamedGraph a = quadruped({}, Eigen::Matrix3d::Identity(), 1.0);
+  const Eigen::Matrix3d R =
+      Eigen::AngleAxisd(1.1, Eigen::Vector3d(0.3, -0.5, 1).normalized()).toRotationMatrix();
+  const NamedGraph b = quadruped(bent_shape(), R, 2.5);
+  ASSERT_EQ(a.graph.size(), 11);
+  ASSERT_EQ(b.graph.size(), 11);
+  const MatchResult r = match_feature_graphs(a.graph, b.graph);
+  EXPECT_GT(r.search.electors, 0);
+  EXPECT_FALSE(r.search.truncated);
+  ASSERT_EQ(r.electors_voting.pairs.size(), 11u);
+  for (const MatchedPair& pair : r.electors_voting.pairs) {
+    EXPECT_EQ(a.feature_names[pair.p], b.feature_names[pair.q])
+        << a.feature_names[pair.p] << " matched to " << b.feature_names[pair.q];
+  }
+}
+
+TEST(ElectorsSearch, MirroredCopyFlipsLeftAndRightBecauseT4RejectsReflections) {
+  // In a mirrored copy, the node named left_ear sits on the right. A correspondence that keeps
+  // names would be a reflection; T4 rejects those, so electors voting pairs each left part with
+  // the mirror's right part (geometrically the same side).
+  const NamedGraph a = quadruped({}, Eigen::Matrix3d::Identity(), 1.0);
+  const NamedGraph m = quadruped({}, Eigen::Matrix3d::Identity(), 1.0, /*mirror=*/true);
+  const MatchResult r = match_feature_graphs(a.graph, m.graph);
+  std::map<std::string, std::string> matched;
+  for (const MatchedPair& pair : r.electors_voting.pairs) {
+    matched[a.feature_names[pair.p]] = m.feature_names[pair.q];
+  }
+  EXPECT_EQ(matched["left_fore_foot"], "right_fore_foot");
+  EXPECT_EQ(matched["right_hind_foot"], "left_hind_foot");
+  EXPECT_EQ(matched["nose"], "nose");
+  // And a name-keeping set of 4 non-coplanar pairs with a fifth is rejected by T4 directly.
+  std::vector<FeaturePair> same_names;
+  std::vector<std::string> wanted = {"front_junction", "left_fore_foot", "tail_tip", "nose"};
+  for (const std::string& name : wanted) {
+    int p = -1, q = -1;
+    for (int i = 0; i < a.graph.size(); ++i) if (a.feature_names[i] == name) p = i;
+    for (int i = 0; i < m.graph.size(); ++i) if (m.feature_names[i] == name) q = i;
+    same_names.push_back({p, q});
+  }
+  const FeaturePair last = same_names.back();
+  same_names.pop_back();
+  EXPECT_GT(rotation_distortion(a.graph, m.graph, same_names, last, 3), 1.0);
+}
+
+void expect_same_search(const ElectorsSearchResult& dfs, const ElectorsSearchResult& bfs) {
+  EXPECT_EQ(dfs.votes, bfs.votes);
+  EXPECT_EQ(dfs.electors, bfs.electors);
+  EXPECT_EQ(dfs.tree_nodes, bfs.tree_nodes);
+  ASSERT_EQ(dfs.levels.size(), bfs.levels.size());
+  for (std::size_t k = 0; k < dfs.levels.size(); ++k) {
+    SCOPED_TRACE("level " + std::to_string(k + 1));
+    EXPECT_EQ(dfs.levels[k].tree_nodes, bfs.levels[k].tree_nodes);
+    EXPECT_EQ(dfs.levels[k].candidates, bfs.levels[k].candidates);
+    EXPECT_EQ(dfs.levels[k].rejected_t1, bfs.levels[k].rejected_t1);
+    EXPECT_EQ(dfs.levels[k].rejected_t2, bfs.levels[k].rejected_t2);
+    EXPECT_EQ(dfs.levels[k].rejected_t3, bfs.levels[k].rejected_t3);
+    EXPECT_EQ(dfs.levels[k].rejected_t4, bfs.levels[k].rejected_t4);
+    EXPECT_EQ(dfs.levels[k].t4_degenerate, bfs.levels[k].t4_degenerate);
+    EXPECT_EQ(dfs.levels[k].pairs_in_sets, bfs.levels[k].pairs_in_sets);
+    EXPECT_EQ(dfs.levels[k].correct_pairs, bfs.levels[k].correct_pairs);
+  }
+}
+
+TEST(ElectorsSearch, DepthFirstEqualsBreadthFirstOnManyConfigurations) {
+  const NamedGraph a = quadruped({}, Eigen::Matrix3d::Identity(), 1.0);
+  const NamedGraph b = quadruped(bent_shape(), Eigen::Matrix3d::Identity(), 1.7);
+  const std::vector<std::uint8_t> mask = name_mask(a, b);
+  const FeatureGraph t1 = build_feature_graph(testing::make_random_tree(4, 11)).graph;
+  const FeatureGraph t2 = build_feature_graph(testing::make_random_tree(5, 12, 1)).graph;
+  std::vector<ElectorsSearchOptions> configurations(7);
+  configurations[1].enable_t3 = false;
+  configurations[2].enable_t4 = false;
+  configurations[3].allow_mixed_pairs = true;
+  configurations[4].epsilon_c = 0.9;
+  configurations[4].epsilon_rd = 2.0;
+  configurations[5].required_pairs = {{0, 0}, {3, 3}};
+  configurations[6].enable_t2 = false;
+  configurations[6].max_level = 6;
+  for (std::size_t c = 0; c < configurations.size(); ++c) {
+    SCOPED_TRACE("configuration " + std::to_string(c));
+    expect_same_search(search_electors(a.graph, b.graph, configurations[c], &mask),
+                       search_electors_breadth_first(a.graph, b.graph, configurations[c], &mask));
+    expect_same_search(search_electors(t1, t2, configurations[c]),
+                       search_electors_breadth_first(t1, t2, configurations[c]));
+  }
+}
+
+TEST(ElectorsSearch, CorrectShareGrowsWithLevelOnTheBentCopy) {
+  const NamedGraph a = quadruped({}, Eigen::Matrix3d::Identity(), 1.0);
+  const NamedGraph b = quadruped(bent_shape(), Eigen::Matrix3d::Identity(), 1.3);
+  const std::vector<std::uint8_t> mask = name_mask(a, b);
+  const ElectorsSearchResult r = search_electors(a.graph, b.graph, {}, &mask);
+  // Table 2's observation: deeper sets hold a larger share of correct pairs.
+  const auto share = [&](int level) {
+    const LevelStatistics& s = r.levels[level - 1];
+    return static_cast<double>(s.correct_pairs) / static_cast<double>(s.pairs_in_sets);
+  };
+  ASSERT_GT(r.levels[5].tree_nodes, 0);
+  EXPECT_GT(share(6), share(2));
+}
+
+TEST(ElectorsSearch, RepeatedRunsAreIdentical) {
+  const FeatureGraph t1 = build_feature_graph(testing::make_random_tree(6, 3)).graph;
+  const FeatureGraph t2 = build_feature_graph(testing::make_random_tree(6, 4)).graph;
+  ElectorsSearchOptions options;
+  options.find_best_elector = true;
+  const ElectorsSearchResult first = search_electors(t1, t2, options);
+  const ElectorsSearchResult second = search_electors(t1, t2, options);
+  EXPECT_EQ(first.votes, second.votes);
+  EXPECT_EQ(first.best_elector, second.best_elector);
+  EXPECT_EQ(first.best_elector_score, second.best_elector_score);
+}
+
+TEST(ElectorsSearch, CapsAreReportedNeverSilent) {
+  const FeatureGraph t1 = build_feature_graph(testing::make_random_tree(6, 3)).graph;
+  const FeatureGraph t2 = build_feature_graph(testing::make_random_tree(6, 4)).graph;
+  const ElectorsSearchResult full = search_electors(t1, t2);
+  ASSERT_GT(full.electors, 10);
+  EXPECT_FALSE(full.truncated);
+  ElectorsSearchOptions capped;
+  capped.max_electors = 10;
+  const ElectorsSearchResult r = search_electors(t1, t2, capped);
+  EXPECT_TRUE(r.truncated);
+  EXPECT_EQ(r.electors, 10);
+  EXPECT_NE(r.truncation_reason.find("max_electors"), std::string::npos);
+}
+
+TEST(ElectorsSearch, RequiredPairsAppearInEveryElector) {
+  const NamedGraph a = quadruped({}, Eigen::Matrix3d::Identity(), 1.0);
+  const NamedGraph b = quadruped(bent_shape(), Eigen::Matrix3d::Identity(), 1.0);
+  ElectorsSearchOptions options;
+  options.required_pairs = {{1, 1}, {5, 5}};
+  const ElectorsSearchResult r = search_electors(a.graph, b.graph, options);
+  ASSERT_GT(r.electors, 0);
+  EXPECT_EQ(r.votes[1 * b.graph.size() + 1], r.electors);
+  EXPECT_EQ(r.votes[5 * b.graph.size() + 5], r.electors);
+  options.required_pairs = {{1, 1}, {1, 2}};
+  EXPECT_THROW((void)search_electors(a.graph, b.graph, options), std::invalid_argument);
+}
+
+TEST(ElectorsSearch, BestElectorHasTheLargestSummedScore) {
+  const NamedGraph a = quadruped({}, Eigen::Matrix3d::Identity(), 1.0);
+  const NamedGraph b = quadruped(bent_shape(), Eigen::Matrix3d::Identity(), 1.0);
+  ElectorsSearchOptions options;
+  options.find_best_elector = true;
+  const ElectorsSearchResult r = search_electors(a.graph, b.graph, options);
+  ASSERT_GE(r.best_elector.size(), 4u);
+  std::int64_t sum = 0;
+  for (const FeaturePair& pair : r.best_elector) sum += r.votes[pair.p * b.graph.size() + pair.q];
+  EXPECT_EQ(sum, r.best_elector_score);
+}
+
+TEST(ElectorsSearch, LevelOneHoldsOnlyJunctionPairs) {
+  const NamedGraph a = quadruped({}, Eigen::Matrix3d::Identity(), 1.0);
+  ElectorsSearchOptions options;
+  options.max_level = 1;
+  options.elector_min_level = 1;
+  const ElectorsSearchResult r = search_electors(a.graph, a.graph, options);
+  std::int64_t votes_on_terminals = 0;
+  for (int p = a.graph.junction_count; p < a.graph.size(); ++p)
+    for (int q = 0; q < a.graph.size(); ++q) votes_on_terminals += r.votes[p * a.graph.size() + q];
+  EXPECT_EQ(votes_on_terminals, 0);
+  EXPECT_EQ(r.levels[0].candidates, 9);  // 3 x 3 junction pairs
+}
+
+}  // namespace
+}  // namespace evbatch

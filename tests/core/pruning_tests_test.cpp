@@ -1,0 +1,118 @@
+#include "evbatch/core/pruning_tests.h"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+
+namespace evbatch {
+namespace {
+
+// A hand-made feature graph: `junctions` junctions, then terminals; explicit descriptors.
+FeatureGraph hand_graph(int junctions, const std::vector<double>& centricity,
+                        const Eigen::MatrixXd& path_length, const Eigen::Matrix3Xd& embedded) {
+  FeatureGraph g;
+  const int n = static_cast<int>(centricity.size());
+  for (int i = 0; i < n; ++i) g.kind.push_back(i < junctions ? FeatureKind::kJunction : FeatureKind::kTerminal);
+  g.junction_count = junctions;
+  g.skeletal_index.resize(n);
+  for (int i = 0; i < n; ++i) g.skeletal_index[i] = i;
+  g.centricity = centricity;
+  g.path_length = path_length;
+  g.path_radius = Eigen::MatrixXd::Constant(n, n, 0.5);
+  g.radius.assign(n, 1.0);
+  g.position = embedded;
+  g.embedded = embedded;
+  return g;
+}
+
+TEST(PruningTests, RelativeDifference) {
+  EXPECT_DOUBLE_EQ(relative_difference(1.0, 3.0), 1.0);  // |1-3| / 2
+  EXPECT_DOUBLE_EQ(relative_difference(0.0, 0.0), 0.0);
+  EXPECT_DOUBLE_EQ(relative_difference(0.6, 0.4), 0.4);
+}
+
+TEST(PruningTests, T1RejectsDifferentCentricityKeepsSimilar) {
+  const Eigen::MatrixXd L = Eigen::MatrixXd::Zero(2, 2);
+  const Eigen::Matrix3Xd X = Eigen::Matrix3Xd::Zero(3, 2);
+  const FeatureGraph P = hand_graph(1, {0.4, 1.0}, L, X);
+  const FeatureGraph Q = hand_graph(1, {0.5, 0.2}, L, X);
+  EXPECT_TRUE(passes_centricity_test(P, Q, {0, 0}, 0.5));   // 0.1 / 0.45 = 0.22
+  EXPECT_FALSE(passes_centricity_test(P, Q, {1, 1}, 0.5));  // 0.8 / 0.6 = 1.33
+  EXPECT_TRUE(passes_centricity_test(P, Q, {1, 1}, 1.5));   // a looser eps_C keeps it
+}
+
+TEST(PruningTests, T2RejectsDifferentPathLengthOrRadius) {
+  Eigen::MatrixXd LP(3, 3), LQ(3, 3);
+  LP << 0, 0.5, 1.0, 0.5, 0, 0.7, 1.0, 0.7, 0;
+  LQ << 0, 0.55, 0.3, 0.55, 0, 0.9, 0.3, 0.9, 0;
+  const Eigen::Matrix3Xd X = Eigen::Matrix3Xd::Zero(3, 3);
+  FeatureGraph P = hand_graph(1, {0.5, 0.8, 1.0}, LP, X);
+  FeatureGraph Q = hand_graph(1, {0.5, 0.8, 1.0}, LQ, X);
+  EXPECT_TRUE(passes_path_test(P, Q, {1, 1}, {0, 0}, 0.5));   // 0.5 vs 0.55
+  EXPECT_FALSE(passes_path_test(P, Q, {2, 2}, {0, 0}, 0.5));  // 1.0 vs 0.3: 1.08
+  Q.path_radius(1, 0) = Q.path_radius(0, 1) = 0.1;           // radius 0.5 vs 0.1: 1.33
+  EXPECT_FALSE(passes_path_test(P, Q, {1, 1}, {0, 0}, 0.5));
+}
+
+TEST(PruningTests, T3RejectsWhenNearestMatchedJunctionsDisagree) {
+  // Each model: junctions 0 and 1, terminal 2 close to junction 1 and far from junction 0.
+  Eigen::MatrixXd L(3, 3);
+  L << 0, 1.0, 1.2, 1.0, 0, 0.2, 1.2, 0.2, 0;
+  const Eigen::Matrix3Xd X = Eigen::Matrix3Xd::Zero(3, 3);
+  const FeatureGraph P = hand_graph(2, {0.5, 0.5, 1.0}, L, X);
+  const FeatureGraph Q = hand_graph(2, {0.5, 0.5, 1.0}, L, X);
+  // Junctions matched straight: terminal 2's nearest junctions (1 and 1) form a pair.
+  EXPECT_TRUE(passes_topology_test(P, Q, {{0, 0}, {1, 1}}, {2, 2}));
+  // Junctions matched crossed: nearest junctions 1 (in P) and 1 (in Q) are not a pair.
+  EXPECT_FALSE(passes_topology_test(P, Q, {{0, 1}, {1, 0}}, {2, 2}));
+  // Only one side has a junction in the set: nothing to check.
+  EXPECT_TRUE(passes_topology_test(P, Q, {}, {2, 2}));
+}
+
+Eigen::Matrix3Xd tetrahedron_plus() {
+  Eigen::Matrix3Xd x(3, 5);
+  x.col(0) = Eigen::Vector3d(0, 0, 0);
+  x.col(1) = Eigen::Vector3d(1, 0, 0);
+  x.col(2) = Eigen::Vector3d(0, 1.2, 0);
+  x.col(3) = Eigen::Vector3d(0.1, 0.2, 0.9);
+  x.col(4) = Eigen::Vector3d(0.8, 0.9, 0.4);
+  return x;
+}
+
+TEST(PruningTests, T4KeepsARotationRejectsAFlip) {
+  const Eigen::Matrix3Xd x = tetrahedron_plus();
+  const Eigen::Matrix3d R =
+      Eigen::AngleAxisd(0.9, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  const Eigen::Matrix3Xd rotated = R * x;
+  const Eigen::MatrixXd L = Eigen::MatrixXd::Zero(5, 5);
+  const std::vector<double> c(5, 0.5);
+  const FeatureGraph P = hand_graph(1, c, L, x);
+  const FeatureGraph Q = hand_graph(1, c, L, rotated);
+  const std::vector<FeaturePair> set = {{0, 0}, {1, 1}, {2, 2}, {3, 3}};
+  EXPECT_NEAR(rotation_distortion(P, Q, set, {4, 4}, 3), 0.0, 1e-9);
+  // Swap two nodes (a "switched legs" set): far from a rotation.
+  const std::vector<FeaturePair> swapped = {{0, 0}, {1, 2}, {2, 1}, {3, 3}};
+  EXPECT_GT(rotation_distortion(P, Q, swapped, {4, 4}, 3), 1.0);
+  // A mirror image: a reflection. R is negated (§4.2), so RD >= 2 sqrt(3) - small terms.
+  Eigen::Matrix3Xd mirror = x;
+  mirror.row(1) *= -1.0;
+  const FeatureGraph M = hand_graph(1, c, L, mirror);
+  EXPECT_GT(rotation_distortion(P, M, set, {4, 4}, 3), 3.4);
+  // A uniform scale of 1.3 costs |1.3 - 1| sqrt(3) one way and |1/1.3 - 1| sqrt(3) the other.
+  const FeatureGraph S = hand_graph(1, c, L, 1.3 * x);
+  EXPECT_NEAR(rotation_distortion(P, S, set, {4, 4}, 3), 0.3 * std::sqrt(3.0), 1e-9);
+}
+
+TEST(PruningTests, T4DegenerateConfigurationIsInfinite) {
+  Eigen::Matrix3Xd flat = tetrahedron_plus();
+  flat.row(2).setZero();  // all five points in one plane
+  const Eigen::MatrixXd L = Eigen::MatrixXd::Zero(5, 5);
+  const std::vector<double> c(5, 0.5);
+  const FeatureGraph P = hand_graph(1, c, L, flat);
+  const std::vector<FeaturePair> set = {{0, 0}, {1, 1}, {2, 2}, {3, 3}};
+  EXPECT_TRUE(std::isinf(rotation_distortion(P, P, set, {4, 4}, 3)));
+}
+
+}  // namespace
+}  // namespace evbatch

@@ -1,0 +1,19 @@
+#pragma once
+// Small hand-checkable graphs shared by the core tests.
+#include "evbatch/core/skeleton_graph.h"
+
+namespace evbatch::testing {
+
+// A "Y": centre node 0 at the origin joined to three arms of lengths 1, 2, 3 along x, y, z,
+// each a single edge. Radii: centre 1, arm tips 0.5, 0.25, 0.125.
+inline SkeletonGraph make_y_graph() {
+  SkeletonGraph g;
+  g.nodes = {{Eigen::Vector3d(0, 0, 0), 1.0},
+             {Eigen::Vector3d(1, 0, 0), 0.5},
+             {Eigen::Vector3d(0, 2, 0), 0.25},
+             {Eigen::Vector3d(0, 0, 3), 0.125}};
+  g.edges = {{0, 1}, {0, 2}, {0, 3}};
+  return g;
+}
+
+}  // namespace evbatch::testing
