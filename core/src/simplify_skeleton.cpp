@@ -197,7 +197,8 @@ SimplifySkeletonResult simplify_skeleton(const SkeletonGraph& graph,
   for (int operation = 0; operation < options.max_operations; ++operation) {
     int terminal = -1;
     Chain chain;
-    if (options.prune_ratio > 0.0 && find_prunable_branch(g, options.prune_ratio, &terminal, &chain)) {
+    if (options.prune_ratio > 0.0 &&
+        find_prunable_branch(g, options.prune_ratio, &terminal, &chain)) {
       // The branch's nodes (and their mesh vertices) fold into the junction it hangs from.
       g.absorb(chain.end, terminal);
       for (int v : chain.interior) g.absorb(chain.end, v);
@@ -206,7 +207,8 @@ SimplifySkeletonResult simplify_skeleton(const SkeletonGraph& graph,
       continue;
     }
     int junction = -1;
-    if (options.merge_ratio > 0.0 && find_mergeable_pair(g, options.merge_ratio, &junction, &chain)) {
+    if (options.merge_ratio > 0.0 &&
+        find_mergeable_pair(g, options.merge_ratio, &junction, &chain)) {
       // Keep the more central (larger radius) junction: its position and radius stay exact.
       const int other = chain.end;
       const bool keep_other = g.nodes[other].radius > g.nodes[junction].radius;

@@ -1,0 +1,230 @@
+#include "evbatch/core/simplify_skeleton.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <stdexcept>
+
+namespace evbatch {
+namespace {
+
+// Appends a node and returns its index; node_vertices gets {vertex} so merges can be tracked.
+int add_node(SkeletonGraph* g, double x, double y, double radius, int vertex) {
+  SkeletonNode node;
+  node.position = Eigen::Vector3d(x, y, 0.0);
+  node.radius = radius;
+  g->nodes.push_back(node);
+  g->node_vertices.push_back({vertex});
+  return g->node_count() - 1;
+}
+
+// A straight chain of unit-spaced nodes from (x0, y0) in direction (dx, dy), attached to `from`.
+int add_arm(SkeletonGraph* g, int from, double dx, double dy, int steps, double radius) {
+  int previous = from;
+  const Eigen::Vector3d start = g->nodes[from].position;
+  for (int s = 1; s <= steps; ++s) {
+    const int v = add_node(g, start.x() + dx * s, start.y() + dy * s, radius, g->node_count());
+    g->edges.emplace_back(previous, v);
+    previous = v;
+  }
+  return previous;
+}
+
+int total_vertices(const SkeletonGraph& g) {
+  int total = 0;
+  for (const auto& list : g.node_vertices) total += static_cast<int>(list.size());
+  return total;
+}
+
+TEST(SimplifySkeleton, PrunesShortSpurAndKeepsLongArms) {
+  // Star: junction radius 2 with three arms of length 10 and one spur of length 1.
+  SkeletonGraph g;
+  const int center = add_node(&g, 0, 0, 2.0, 0);
+  add_arm(&g, center, 1, 0, 10, 0.5);
+  add_arm(&g, center, -1, 0, 10, 0.5);
+  add_arm(&g, center, 0, 1, 10, 0.5);
+  add_arm(&g, center, 0, -1, 1, 0.5);  // spur: length 1 < 1.0 x radius 2
+  SimplifySkeletonOptions options;
+  options.prune_ratio = 1.0;
+  const auto result = simplify_skeleton(g, options);
+  EXPECT_EQ(result.terminals_before, 4);
+  EXPECT_EQ(result.junctions_before, 1);
+  EXPECT_EQ(result.branches_pruned, 1);
+  EXPECT_EQ(result.nodes_pruned, 1);
+  EXPECT_EQ(result.terminals_after, 3);
+  EXPECT_EQ(result.junctions_after, 1);
+  EXPECT_EQ(result.skeleton.node_count(), g.node_count() - 1);
+  // The spur's vertex went to the junction.
+  const auto& center_vertices = result.skeleton.node_vertices[0];
+  EXPECT_EQ(center_vertices.size(), 2u);
+  EXPECT_EQ(total_vertices(result.skeleton), total_vertices(g));
+  EXPECT_NO_THROW(result.skeleton.validate());
+}
+
+TEST(SimplifySkeleton, PruneRatioThresholdIsStrict) {
+  SkeletonGraph g;
+  const int center = add_node(&g, 0, 0, 1.0, 0);
+  add_arm(&g, center, 1, 0, 10, 0.5);
+  add_arm(&g, center, -1, 0, 10, 0.5);
+  add_arm(&g, center, 0, 1, 2, 0.5);  // length 2
+  SimplifySkeletonOptions options;
+  options.merge_ratio = 0.0;
+  options.sibling_ratio = 0.0;
+  options.prune_ratio = 2.0;  // 2 < 2 x 1 is false: kept
+  EXPECT_EQ(simplify_skeleton(g, options).branches_pruned, 0);
+  options.prune_ratio = 2.01;
+  EXPECT_EQ(simplify_skeleton(g, options).branches_pruned, 1);
+}
+
+TEST(SimplifySkeleton, NeverPrunesAPathGraph) {
+  SkeletonGraph g;
+  const int start = add_node(&g, 0, 0, 5.0, 0);
+  add_arm(&g, start, 1, 0, 2, 5.0);
+  const auto result = simplify_skeleton(g);
+  EXPECT_EQ(result.branches_pruned, 0);
+  EXPECT_EQ(result.skeleton.node_count(), 3);
+  EXPECT_EQ(result.terminals_after, 2);
+}
+
+TEST(SimplifySkeleton, MergesJunctionClusterIntoLargerRadiusNode) {
+  // Two junctions 1 apart (radii 1 and 3), each with two long arms: an "H" that is really an X.
+  SkeletonGraph g;
+  const int a = add_node(&g, 0, 0, 1.0, 0);
+  const int b = add_node(&g, 1, 0, 3.0, 1);
+  g.edges.emplace_back(a, b);
+  add_arm(&g, a, -1, 1, 10, 0.5);
+  add_arm(&g, a, -1, -1, 10, 0.5);
+  add_arm(&g, b, 1, 1, 10, 0.5);
+  add_arm(&g, b, 1, -1, 10, 0.5);
+  SimplifySkeletonOptions options;
+  options.prune_ratio = 0.0;
+  options.merge_ratio = 2.0;  // path 1 < 2 x max(1, 3)
+  const auto result = simplify_skeleton(g, options);
+  EXPECT_EQ(result.junctions_before, 2);
+  EXPECT_EQ(result.junctions_merged, 1);
+  EXPECT_EQ(result.junctions_after, 1);
+  EXPECT_EQ(result.terminals_after, 4);
+  // The survivor is node b (larger radius): position and radius unchanged.
+  const auto degrees = result.skeleton.degrees();
+  const int merged =
+      static_cast<int>(std::find(degrees.begin(), degrees.end(), 4) - degrees.begin());
+  ASSERT_LT(merged, result.skeleton.node_count());
+  EXPECT_EQ(result.source_node[merged], b);
+  EXPECT_DOUBLE_EQ(result.skeleton.nodes[merged].radius, 3.0);
+  EXPECT_EQ(result.skeleton.node_vertices[merged], (std::vector<int>{0, 1}));
+  EXPECT_EQ(total_vertices(result.skeleton), total_vertices(g));
+}
+
+TEST(SimplifySkeleton, KeepsDistantJunctions) {
+  SkeletonGraph g;
+  const int a = add_node(&g, 0, 0, 1.0, 0);
+  const int b = add_arm(&g, a, 1, 0, 10, 1.0);  // junction-to-junction path of length 10
+  add_arm(&g, a, -1, 1, 10, 0.5);
+  add_arm(&g, a, -1, -1, 10, 0.5);
+  add_arm(&g, b, 1, 1, 10, 0.5);
+  add_arm(&g, b, 1, -1, 10, 0.5);
+  const auto result = simplify_skeleton(g);
+  EXPECT_EQ(result.junctions_merged, 0);
+  EXPECT_EQ(result.junctions_after, 2);
+  EXPECT_EQ(result.terminals_after, 4);
+}
+
+TEST(SimplifySkeleton, SiblingTerminalsCollapseToOne) {
+  // Junction radius 2; two arms of length 5 whose tips are 1 apart (a forked tip), one long arm.
+  SkeletonGraph g;
+  const int center = add_node(&g, 0, 0, 2.0, 0);
+  add_arm(&g, center, -1, 0, 10, 0.5);
+  const int upper = add_node(&g, 5, 0.5, 0.3, 1);
+  const int lower = add_node(&g, 5.2, -0.5, 0.3, 2);
+  g.edges.emplace_back(center, upper);
+  g.edges.emplace_back(center, lower);
+  SimplifySkeletonOptions options;
+  options.prune_ratio = 0.0;
+  options.sibling_ratio = 1.0;  // gap ~1.02 < 1.0 x 2
+  const auto result = simplify_skeleton(g, options);
+  EXPECT_EQ(result.sibling_branches_pruned, 1);
+  EXPECT_EQ(result.terminals_after, 2);
+  // The shorter (upper, length ~5.02 vs ~5.22) went.
+  EXPECT_EQ(std::count(result.source_node.begin(), result.source_node.end(), upper), 0);
+  EXPECT_EQ(std::count(result.source_node.begin(), result.source_node.end(), lower), 1);
+  options.sibling_ratio = 0.4;  // gap > 0.8
+  EXPECT_EQ(simplify_skeleton(g, options).sibling_branches_pruned, 0);
+}
+
+TEST(SimplifySkeleton, KeepsLargestComponentAndReassignsItsVertices) {
+  SkeletonGraph g;
+  const int center = add_node(&g, 0, 0, 0.1, 0);
+  add_arm(&g, center, 1, 0, 5, 0.1);
+  add_arm(&g, center, -1, 0, 5, 0.1);
+  add_arm(&g, center, 0, 1, 5, 0.1);
+  const int stray_a = add_node(&g, 0, -3, 0.1, 100);
+  const int stray_b = add_node(&g, 0, -4, 0.1, 101);
+  g.edges.emplace_back(stray_a, stray_b);
+  const auto result = simplify_skeleton(g);
+  EXPECT_EQ(result.components_before, 2);
+  EXPECT_EQ(result.nodes_dropped_with_components, 2);
+  EXPECT_EQ(result.skeleton.node_count(), 16);
+  EXPECT_EQ(result.terminals_after, 3);
+  // The strays' vertices went to the nearest kept node: the centre (distance 3).
+  EXPECT_EQ(result.skeleton.node_vertices[0], (std::vector<int>{0, 100, 101}));
+  int components = 0;
+  connected_components(result.skeleton, &components);
+  EXPECT_EQ(components, 1);
+}
+
+TEST(SimplifySkeleton, QuadrupedWithSpursAndClusterReachesThreeJunctionsEightTerminals) {
+  // Hand-built animal: spine from back (x=0) to front (x=10) to head (x=14), radii 2/2/1.
+  SkeletonGraph g;
+  const int back = add_node(&g, 0, 0, 2.0, 0);
+  const int front = add_arm(&g, back, 1, 0, 10, 2.0);
+  const int head = add_arm(&g, front, 1, 0, 4, 1.0);
+  add_arm(&g, back, -0.4, -1, 8, 0.5);  // hind legs, feet 6.4 apart
+  add_arm(&g, back, 0.4, -1, 8, 0.5);
+  add_arm(&g, back, -1, 0.2, 8, 0.3);  // tail
+  // Fore legs hang off two spine nodes 1 apart (front = node 10, node 9): a junction cluster.
+  add_arm(&g, front, 0.4, -1, 8, 0.5);
+  add_arm(&g, 9, -0.4, -1, 8, 0.5);
+  add_arm(&g, head, 1, 0, 4, 0.3);    // nose
+  add_arm(&g, head, 0.5, 1, 3, 0.2);  // ears, tips 3 apart (> head radius 1)
+  add_arm(&g, head, -0.5, 1, 3, 0.2);
+  // Spurious spur on the spine (length 1 < radius 2).
+  add_arm(&g, 5, 0, 1, 1, 0.2);
+  const auto result = simplify_skeleton(g);
+  EXPECT_EQ(result.junctions_before, 5);
+  EXPECT_EQ(result.branches_pruned, 1);
+  EXPECT_EQ(result.junctions_merged, 1);
+  EXPECT_EQ(result.terminals_before, 9);
+  EXPECT_EQ(result.junctions_after, 3);
+  EXPECT_EQ(result.terminals_after, 8);
+  EXPECT_EQ(total_vertices(result.skeleton), total_vertices(g));
+}
+
+TEST(SimplifySkeleton, IsDeterministic) {
+  SkeletonGraph g;
+  const int a = add_node(&g, 0, 0, 1.0, 0);
+  const int b = add_node(&g, 0.5, 0, 1.0, 1);
+  g.edges.emplace_back(a, b);
+  for (int k = 0; k < 3; ++k) add_arm(&g, a, -1, k - 1.0, 6, 0.3);
+  for (int k = 0; k < 3; ++k) add_arm(&g, b, 1, k - 1.0, 6, 0.3);
+  add_arm(&g, b, 0, 1, 1, 0.3);
+  const auto first = simplify_skeleton(g);
+  const auto second = simplify_skeleton(g);
+  EXPECT_EQ(first.skeleton.edges, second.skeleton.edges);
+  EXPECT_EQ(first.skeleton.node_vertices, second.skeleton.node_vertices);
+  EXPECT_EQ(first.source_node, second.source_node);
+}
+
+TEST(SimplifySkeleton, RejectsBadInput) {
+  SkeletonGraph g;
+  add_node(&g, 0, 0, 1.0, 0);
+  g.edges.emplace_back(0, 0);
+  EXPECT_THROW((void)simplify_skeleton(g), std::invalid_argument);
+  SkeletonGraph ok;
+  add_node(&ok, 0, 0, 1.0, 0);
+  SimplifySkeletonOptions options;
+  options.prune_ratio = -1.0;
+  EXPECT_THROW((void)simplify_skeleton(ok, options), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace evbatch

@@ -73,14 +73,16 @@ SkeletonExtractionResult extract_skeleton(const TriangleMesh& input,
   Mesh mesh;
   if (!build_surface_mesh(repair.mesh, &mesh)) {
     if (repair.wrapped) {
-      throw MeshError("<mesh>", "extract_skeleton: alpha wrap output is not an oriented 2-manifold");
+      throw MeshError("<mesh>",
+                      "extract_skeleton: alpha wrap output is not an oriented 2-manifold");
     }
     RepairOptions forced = options.repair;
     forced.always_wrap = true;
     repair = repair_mesh(input, result.input_check, forced);
     repair.reason = "halfedge construction failed";
     if (!build_surface_mesh(repair.mesh, &mesh)) {
-      throw MeshError("<mesh>", "extract_skeleton: alpha wrap output is not an oriented 2-manifold");
+      throw MeshError("<mesh>",
+                      "extract_skeleton: alpha wrap output is not an oriented 2-manifold");
     }
   }
   result.wrapped = repair.wrapped;
@@ -110,7 +112,8 @@ SkeletonExtractionResult extract_skeleton(const TriangleMesh& input,
   result.skeleton_seconds = seconds_since(start);
 
   const int node_count = static_cast<int>(boost::num_vertices(skeleton));
-  if (node_count == 0) throw MeshError("<mesh>", "extract_skeleton: skeletoniser returned no nodes");
+  if (node_count == 0)
+    throw MeshError("<mesh>", "extract_skeleton: skeletoniser returned no nodes");
 
   // 3. Convert: node i = skeleton vertex i (vecS, so index order is the creation order).
   start = std::chrono::steady_clock::now();

@@ -66,13 +66,15 @@ TriangleMesh read_mesh(const std::string& path) {
   } else if (ext == "stl") {
     ok = CGAL::IO::read_STL(path, points, polygons, params);
   } else {
-    throw MeshError(path, "unknown mesh file extension '" + ext + "' (expected off, obj, ply or stl)");
+    throw MeshError(path,
+                    "unknown mesh file extension '" + ext + "' (expected off, obj, ply or stl)");
   }
   if (!ok) {
     if (ext != "ply" && ext != "stl" && text_mentions_non_finite(path)) {
       throw MeshError(path, "NaN or infinite vertex coordinate");
     }
-    throw MeshError(path, "cannot parse as " + ext + " (malformed or truncated file)");
+    throw MeshError(path, "cannot parse as " + ext +
+                              " (malformed or truncated file, or a face index out of range)");
   }
 
   TriangleMesh mesh;

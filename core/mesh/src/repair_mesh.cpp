@@ -64,7 +64,8 @@ RepairResult repair_mesh(const TriangleMesh& mesh, const MeshCheck& check,
   Mesh wrap;
   CGAL::alpha_wrap_3(points, faces, result.alpha, result.offset, wrap);
   if (wrap.number_of_faces() == 0) {
-    throw MeshError(source, "repair_mesh: alpha wrap produced an empty mesh (all triangles degenerate?)");
+    throw MeshError(source,
+                    "repair_mesh: alpha wrap produced an empty mesh (all triangles degenerate?)");
   }
   // MCF needs one component; interior pieces (eyes, teeth) can wrap separately.
   const std::size_t before = CGAL::Polygon_mesh_processing::connected_components(

@@ -9,8 +9,6 @@
 // the row reports how many landmarks label a feature node (greedy, tau = 0.1 x bbox diagonal),
 // the README's scoring step 1. Run one mesh per process for deterministic MCF output.
 
-#include <nlohmann/json.hpp>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -18,6 +16,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <tuple>
 #include <vector>
@@ -88,7 +87,7 @@ int main(int argc, char** argv) {
   std::string landmark_dir;
   std::vector<std::string> meshes;
   bool verbose = false;  // --verbose: list simplified feature nodes with the nearest landmark
-  bool sweep = false;  // --sweep: grid over prune/merge ratios, summary per setting at the end
+  bool sweep = false;    // --sweep: grid over prune/merge ratios, summary per setting at the end
   const std::vector<double> prune_grid = {0.0, 0.5, 1.0, 1.5, 2.0, 3.0};
   const std::vector<double> merge_grid = {1.0, 1.5, 2.0, 2.5};
   const std::vector<double> sibling_grid = {0.0, 0.5, 1.0, 1.5, 2.0, 3.0};
@@ -105,26 +104,44 @@ int main(int argc, char** argv) {
       }
       return std::atof(argv[++i]);
     };
-    if (arg == "--alpha") extraction.repair.alpha_relative = value();
-    else if (arg == "--offset") extraction.repair.offset_relative = value();
-    else if (arg == "--always-wrap") extraction.repair.always_wrap = true;
-    else if (arg == "--prune") simplify.prune_ratio = value();
-    else if (arg == "--merge") simplify.merge_ratio = value();
-    else if (arg == "--sibling") simplify.sibling_ratio = value();
-    else if (arg == "--angle") extraction.mcf.max_triangle_angle_degrees = value();
-    else if (arg == "--min-edge") extraction.mcf.min_edge_length_relative = value();
-    else if (arg == "--quality") extraction.mcf.quality_speed_tradeoff = value();
-    else if (arg == "--medial") extraction.mcf.medially_centered_speed_tradeoff = value();
-    else if (arg == "--no-medial") extraction.mcf.is_medially_centered = false;
-    else if (arg == "--max-iter") extraction.mcf.max_iterations = static_cast<int>(value());
-    else if (arg == "--area") extraction.mcf.area_variation_factor = value();
-    else if (arg == "--landmarks") landmark_dir = argv[++i];
-    else if (arg == "--sweep") sweep = true;
-    else if (arg == "--verbose") verbose = true;
-    else meshes.push_back(arg);
+    if (arg == "--alpha")
+      extraction.repair.alpha_relative = value();
+    else if (arg == "--offset")
+      extraction.repair.offset_relative = value();
+    else if (arg == "--always-wrap")
+      extraction.repair.always_wrap = true;
+    else if (arg == "--prune")
+      simplify.prune_ratio = value();
+    else if (arg == "--merge")
+      simplify.merge_ratio = value();
+    else if (arg == "--sibling")
+      simplify.sibling_ratio = value();
+    else if (arg == "--angle")
+      extraction.mcf.max_triangle_angle_degrees = value();
+    else if (arg == "--min-edge")
+      extraction.mcf.min_edge_length_relative = value();
+    else if (arg == "--quality")
+      extraction.mcf.quality_speed_tradeoff = value();
+    else if (arg == "--medial")
+      extraction.mcf.medially_centered_speed_tradeoff = value();
+    else if (arg == "--no-medial")
+      extraction.mcf.is_medially_centered = false;
+    else if (arg == "--max-iter")
+      extraction.mcf.max_iterations = static_cast<int>(value());
+    else if (arg == "--area")
+      extraction.mcf.area_variation_factor = value();
+    else if (arg == "--landmarks")
+      landmark_dir = argv[++i];
+    else if (arg == "--sweep")
+      sweep = true;
+    else if (arg == "--verbose")
+      verbose = true;
+    else
+      meshes.push_back(arg);
   }
-  std::printf("| mesh | vertices | wrapped | MCF vertices | repair s | MCF s | radius s | nodes | "
-              "J/T raw | J/T simplified | pruned | merged | landmarks labelled |\n");
+  std::printf(
+      "| mesh | vertices | wrapped | MCF vertices | repair s | MCF s | radius s | nodes | "
+      "J/T raw | J/T simplified | pruned | merged | landmarks labelled |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (const std::string& path : meshes) {
     try {
@@ -134,30 +151,29 @@ int main(int argc, char** argv) {
       std::string labelled = "-";
       if (sweep && !landmark_dir.empty()) {
         const std::string stem = std::filesystem::path(path).stem().string();
-        const auto landmarks =
-            read_landmarks(landmark_dir + "/" + stem + ".landmarks.json", mesh);
+        const auto landmarks = read_landmarks(landmark_dir + "/" + stem + ".landmarks.json", mesh);
         for (std::size_t p = 0; p < prune_grid.size(); ++p) {
           for (std::size_t m = 0; m < merge_grid.size(); ++m) {
-           for (std::size_t q = 0; q < sibling_grid.size(); ++q) {
-            evbatch::SimplifySkeletonOptions setting = simplify;
-            setting.sibling_ratio = sibling_grid[q];
-            setting.prune_ratio = prune_grid[p];
-            setting.merge_ratio = merge_grid[m];
-            const auto s = evbatch::simplify_skeleton(extracted.skeleton, setting);
-            Tally& tally = tallies[(p * merge_grid.size() + m) * sibling_grid.size() + q];
-            ++tally.models;
-            tally.exact += (s.junctions_after == 3 && s.terminals_after == 8) ? 1 : 0;
-            tally.feature_error += std::abs(s.junctions_after - 3) + std::abs(s.terminals_after - 8);
-            tally.labelled += labelled_landmarks(landmarks, s.skeleton,
-                                                 extracted.input_check.bbox_diagonal);
-           }
+            for (std::size_t q = 0; q < sibling_grid.size(); ++q) {
+              evbatch::SimplifySkeletonOptions setting = simplify;
+              setting.sibling_ratio = sibling_grid[q];
+              setting.prune_ratio = prune_grid[p];
+              setting.merge_ratio = merge_grid[m];
+              const auto s = evbatch::simplify_skeleton(extracted.skeleton, setting);
+              Tally& tally = tallies[(p * merge_grid.size() + m) * sibling_grid.size() + q];
+              ++tally.models;
+              tally.exact += (s.junctions_after == 3 && s.terminals_after == 8) ? 1 : 0;
+              tally.feature_error +=
+                  std::abs(s.junctions_after - 3) + std::abs(s.terminals_after - 8);
+              tally.labelled +=
+                  labelled_landmarks(landmarks, s.skeleton, extracted.input_check.bbox_diagonal);
+            }
           }
         }
       }
       if (!landmark_dir.empty()) {
         const std::string stem = std::filesystem::path(path).stem().string();
-        const auto landmarks =
-            read_landmarks(landmark_dir + "/" + stem + ".landmarks.json", mesh);
+        const auto landmarks = read_landmarks(landmark_dir + "/" + stem + ".landmarks.json", mesh);
         if (!landmarks.empty()) {
           labelled = std::to_string(labelled_landmarks(landmarks, extracted.skeleton,
                                                        extracted.input_check.bbox_diagonal)) +
@@ -169,8 +185,7 @@ int main(int argc, char** argv) {
       }
       if (verbose && !landmark_dir.empty()) {
         const std::string stem = std::filesystem::path(path).stem().string();
-        const auto landmarks =
-            read_landmarks(landmark_dir + "/" + stem + ".landmarks.json", mesh);
+        const auto landmarks = read_landmarks(landmark_dir + "/" + stem + ".landmarks.json", mesh);
         const auto& g = simplified.skeleton;
         const auto features = evbatch::find_feature_nodes(g);
         const double diag = extracted.input_check.bbox_diagonal;
@@ -190,23 +205,23 @@ int main(int argc, char** argv) {
                       node.radius / diag, nearest.c_str(), best / diag);
         }
       }
-      std::printf("| %s | %d | %s | %d | %.2f | %.2f | %.2f | %d | %d/%d | %d/%d | %d | %d | %s |\n",
-                  std::filesystem::path(path).filename().string().c_str(),
-                  extracted.input_check.vertices, extracted.wrapped ? "yes" : "no",
-                  extracted.skeletonised_vertices, extracted.repair_seconds,
-                  extracted.skeleton_seconds, extracted.radius_seconds,
-                  extracted.skeleton.node_count(), simplified.junctions_before,
-                  simplified.terminals_before, simplified.junctions_after,
-                  simplified.terminals_after, simplified.branches_pruned,
-                  simplified.junctions_merged, labelled.c_str());
+      std::printf(
+          "| %s | %d | %s | %d | %.2f | %.2f | %.2f | %d | %d/%d | %d/%d | %d | %d | %s |\n",
+          std::filesystem::path(path).filename().string().c_str(), extracted.input_check.vertices,
+          extracted.wrapped ? "yes" : "no", extracted.skeletonised_vertices,
+          extracted.repair_seconds, extracted.skeleton_seconds, extracted.radius_seconds,
+          extracted.skeleton.node_count(), simplified.junctions_before, simplified.terminals_before,
+          simplified.junctions_after, simplified.terminals_after, simplified.branches_pruned,
+          simplified.junctions_merged, labelled.c_str());
     } catch (const std::exception& error) {
       std::printf("| %s | error: %s |\n", path.c_str(), error.what());
     }
     std::fflush(stdout);
   }
   if (sweep) {
-    std::printf("\n| prune | merge | sibling | models | exactly 3 J / 8 T | mean abs(J-3)+abs(T-8) | "
-                "mean landmarks labelled |\n|---|---|---|---|---|---|---|\n");
+    std::printf(
+        "\n| prune | merge | sibling | models | exactly 3 J / 8 T | mean abs(J-3)+abs(T-8) | "
+        "mean landmarks labelled |\n|---|---|---|---|---|---|---|\n");
     for (std::size_t p = 0; p < prune_grid.size(); ++p) {
       for (std::size_t m = 0; m < merge_grid.size(); ++m) {
         for (std::size_t q = 0; q < sibling_grid.size(); ++q) {

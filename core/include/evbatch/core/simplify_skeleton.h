@@ -11,14 +11,14 @@ namespace evbatch {
 struct SimplifySkeletonOptions {
   // A terminal branch (terminal ... degree-2 nodes ... junction) is pruned when its skeletal
   // length is below prune_ratio x the junction's radius (dimensionless; 0 disables pruning).
-  double prune_ratio = 3.0;
+  double prune_ratio = 1.0;
   // Two junctions joined by a path of degree-2 nodes shorter than merge_ratio x the larger of
   // their radii become one node (dimensionless; 0 disables merging).
   double merge_ratio = 2.0;
   // Two terminal branches hanging from the same junction whose terminal nodes lie closer than
   // sibling_ratio x the junction's radius are one feature split in two (an open mouth, a forked
   // tip): the shorter branch is pruned (dimensionless; 0 disables).
-  double sibling_ratio = 0.0;
+  double sibling_ratio = 1.0;
   // Drop every component but the one with the most nodes (ties: lowest node index).
   bool keep_largest_component = true;
   // Upper bound on prune/merge rounds; each round removes one branch or merges one pair.

@@ -36,7 +36,8 @@ struct MeshCheck {
   double bbox_diagonal = 0.0;
 
   // True when the mesh can be skeletonised as it is: at least one triangle, one component,
-  // consistently oriented closed 2-manifold, no degenerate/duplicate triangles or isolated vertices.
+  // consistently oriented closed 2-manifold, no degenerate/duplicate triangles or isolated
+  // vertices.
   [[nodiscard]] bool closed_manifold_single_component() const;
   // One human-readable line per problem found, e.g. "12 boundary edges"; empty when clean.
   [[nodiscard]] std::vector<std::string> problems() const;

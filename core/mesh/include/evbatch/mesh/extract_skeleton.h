@@ -43,7 +43,7 @@ struct SkeletonExtractionResult {
   MeshCheck input_check;
   bool wrapped = false;
   std::string wrap_reason;
-  int skeletonised_vertices = 0;   // vertices of the mesh given to the skeletoniser
+  int skeletonised_vertices = 0;  // vertices of the mesh given to the skeletoniser
   int skeletonised_triangles = 0;
   double repair_seconds = 0.0;
   double skeleton_seconds = 0.0;

@@ -21,9 +21,9 @@ struct RepairOptions {
 };
 
 struct RepairResult {
-  TriangleMesh mesh;   // closed single-component 2-manifold (or the input, when passed through)
+  TriangleMesh mesh;  // closed single-component 2-manifold (or the input, when passed through)
   bool wrapped = false;
-  std::string reason;  // why it was wrapped (the MeshCheck problems) or "clean closed manifold"
+  std::string reason;   // why it was wrapped (the MeshCheck problems) or "clean closed manifold"
   double alpha = 0.0;   // absolute wrap alpha used (model units); 0 when not wrapped
   double offset = 0.0;  // absolute wrap offset used (model units); 0 when not wrapped
   int wrap_components_dropped = 0;  // extra wrap components removed (largest one kept)

@@ -1,0 +1,246 @@
+#include "evbatch/eval/tables.h"
+
+#include <algorithm>
+#include <set>
+#include <stdexcept>
+#include <utility>
+
+#include "evbatch/eval/text_format.h"
+
+namespace evbatch::eval {
+namespace {
+
+using Row = std::vector<std::string>;
+
+std::string markdown_table(const Row& header, const std::vector<Row>& rows) {
+  const auto line = [](const Row& cells) {
+    std::string text = "|";
+    for (const std::string& cell : cells) text += " " + markdown_cell(cell) + " |";
+    return text + "\n";
+  };
+  std::string text = line(header);
+  text += "|";
+  for (std::size_t i = 0; i < header.size(); ++i) text += " --- |";
+  text += "\n";
+  for (const Row& row : rows) text += line(row);
+  return text;
+}
+
+std::string csv_table(const Row& header, const std::vector<Row>& rows) {
+  const auto line = [](const Row& cells) {
+    std::string text;
+    for (std::size_t i = 0; i < cells.size(); ++i) {
+      if (i > 0) text += ",";
+      text += csv_field(cells[i]);
+    }
+    return text + "\n";
+  };
+  std::string text = line(header);
+  for (const Row& row : rows) text += line(row);
+  return text;
+}
+
+// Counts then ratios; `undefined` is what an undefined ratio prints as.
+Row count_cells(const MatchCounts& counts, const std::string& undefined) {
+  return {std::to_string(counts.correct),
+          std::to_string(counts.judged),
+          std::to_string(counts.returned),
+          std::to_string(counts.ground_truth),
+          format_ratio(counts.precision(), undefined),
+          format_ratio(counts.recall(), undefined),
+          format_ratio(counts.strict_precision(), undefined)};
+}
+
+Row concat(Row head, const Row& tail) {
+  head.insert(head.end(), tail.begin(), tail.end());
+  return head;
+}
+
+const Row kCountHeaderMarkdown = {"correct",   "judged", "returned",        "ground truth",
+                                  "precision", "recall", "strict precision"};
+const Row kCountHeaderCsv = {"correct",   "judged", "returned",        "ground_truth",
+                             "precision", "recall", "strict_precision"};
+
+void require_distinct(const std::vector<std::string>& values, const std::string& function,
+                      const std::string& what) {
+  std::set<std::string> seen;
+  for (const std::string& value : values) {
+    if (!seen.insert(value).second) {
+      throw std::invalid_argument(function + ": " + what + " \"" + value + "\" is listed twice");
+    }
+  }
+}
+
+// Index of every scored (a, b); checks ids against model_ids and rejects pairs scored twice.
+std::map<std::pair<std::string, std::string>, const ScoredPair*> index_pairs(
+    const std::vector<ScoredPair>& pairs, const std::set<std::string>& model_ids,
+    const std::string& function) {
+  std::map<std::pair<std::string, std::string>, const ScoredPair*> index;
+  for (const ScoredPair& pair : pairs) {
+    for (const std::string* id : {&pair.a, &pair.b}) {
+      if (model_ids.count(*id) == 0) {
+        throw std::invalid_argument(function + ": pair (" + pair.a + ", " + pair.b +
+                                    ") names model \"" + *id + "\", which is not in model_ids");
+      }
+    }
+    if (!index.emplace(std::make_pair(pair.a, pair.b), &pair).second) {
+      throw std::invalid_argument(function + ": pair (" + pair.a + ", " + pair.b +
+                                  ") is scored twice");
+    }
+  }
+  return index;
+}
+
+std::string class_key(const ScoredPair& pair) {
+  return std::min(pair.class_a, pair.class_b) + "|" + std::max(pair.class_a, pair.class_b);
+}
+
+std::vector<Row> class_rows(const std::vector<ScoredPair>& pairs,
+                            const std::vector<std::string>& methods, const std::string& undefined) {
+  require_distinct(methods, "class_table", "method");
+  std::map<std::string, std::vector<ScoredPair>> by_class;
+  for (const ScoredPair& pair : pairs) by_class[class_key(pair)].push_back(pair);
+  std::vector<Row> rows;
+  const auto add_rows = [&](const std::string& label, const std::vector<ScoredPair>& group) {
+    for (const std::string& method : methods) {
+      const PooledCounts pooled = pool_counts(group, method);
+      rows.push_back(concat({label, method, std::to_string(pooled.pairs)},
+                            count_cells(pooled.counts, undefined)));
+    }
+  };
+  for (const auto& [key, group] : by_class) add_rows(key, group);
+  add_rows("all", pairs);
+  return rows;
+}
+
+std::vector<Row> method_rows(const std::vector<ScoredPair>& pairs,
+                             const std::vector<std::string>& methods,
+                             const std::string& undefined) {
+  require_distinct(methods, "method_table", "method");
+  std::vector<Row> rows;
+  for (const std::string& method : methods) {
+    const PooledCounts pooled = pool_counts(pairs, method);
+    rows.push_back(
+        concat({method, std::to_string(pooled.pairs)}, count_cells(pooled.counts, undefined)));
+  }
+  return rows;
+}
+
+std::vector<Row> level_rows(const std::vector<LevelStats>& levels, const std::string& undefined) {
+  std::vector<LevelStats> sorted = levels;
+  std::sort(sorted.begin(), sorted.end(),
+            [](const LevelStats& x, const LevelStats& y) { return x.level < y.level; });
+  std::vector<Row> rows;
+  for (std::size_t i = 0; i < sorted.size(); ++i) {
+    const LevelStats& s = sorted[i];
+    if (i > 0 && sorted[i - 1].level == s.level) {
+      throw std::invalid_argument("level_table: level " + std::to_string(s.level) +
+                                  " is listed twice");
+    }
+    const std::optional<double> share =
+        s.pairs_in_sets == 0 ? std::nullopt
+                             : std::optional<double>(static_cast<double>(s.correct_pairs_in_sets) /
+                                                     static_cast<double>(s.pairs_in_sets));
+    rows.push_back({std::to_string(s.level), std::to_string(s.tree_nodes),
+                    std::to_string(s.pairs_in_sets), std::to_string(s.correct_pairs_in_sets),
+                    format_ratio(share, undefined)});
+  }
+  return rows;
+}
+
+}  // namespace
+
+PooledCounts pool_counts(const std::vector<ScoredPair>& pairs, const std::string& method) {
+  PooledCounts pooled;
+  for (const ScoredPair& pair : pairs) {
+    const auto it = pair.by_method.find(method);
+    if (it == pair.by_method.end()) continue;
+    ++pooled.pairs;
+    pooled.counts += it->second;
+  }
+  return pooled;
+}
+
+std::string pair_matrix_markdown(const std::vector<ScoredPair>& pairs,
+                                 const std::vector<std::string>& model_ids,
+                                 const std::string& method) {
+  const std::set<std::string> ids(model_ids.begin(), model_ids.end());  // sorted, distinct
+  const auto index = index_pairs(pairs, ids, "pair_matrix_markdown");
+  const auto cell = [&](const std::string& row, const std::string& column) -> std::string {
+    if (row == column) return "";
+    auto it = index.find({row, column});
+    if (it == index.end()) it = index.find({column, row});
+    if (it == index.end()) return "";
+    const auto counts = it->second->by_method.find(method);
+    if (counts == it->second->by_method.end()) return "";
+    return format_ratio(counts->second.precision()) + "/" + format_ratio(counts->second.recall());
+  };
+  Row header = {"model"};
+  header.insert(header.end(), ids.begin(), ids.end());
+  std::vector<Row> rows;
+  for (const std::string& row_id : ids) {
+    Row row = {row_id};
+    for (const std::string& column_id : ids) row.push_back(cell(row_id, column_id));
+    rows.push_back(std::move(row));
+  }
+  return markdown_table(header, rows);
+}
+
+std::string pair_matrix_csv(const std::vector<ScoredPair>& pairs,
+                            const std::vector<std::string>& model_ids,
+                            const std::vector<std::string>& methods) {
+  require_distinct(methods, "pair_matrix_csv", "method");
+  const std::set<std::string> ids(model_ids.begin(), model_ids.end());
+  const auto index = index_pairs(pairs, ids, "pair_matrix_csv");  // sorted by (a, b)
+  std::vector<Row> rows;
+  for (const auto& [key, pair] : index) {
+    for (const std::string& method : methods) {
+      const auto counts = pair->by_method.find(method);
+      if (counts == pair->by_method.end()) continue;
+      rows.push_back(concat({pair->a, pair->b, method}, count_cells(counts->second, "")));
+    }
+  }
+  return csv_table(concat({"a", "b", "method"}, kCountHeaderCsv), rows);
+}
+
+std::string pair_matrix_csv(const std::vector<ScoredPair>& pairs,
+                            const std::vector<std::string>& model_ids, const std::string& method) {
+  return pair_matrix_csv(pairs, model_ids, std::vector<std::string>{method});
+}
+
+std::string class_table_markdown(const std::vector<ScoredPair>& pairs,
+                                 const std::vector<std::string>& methods) {
+  return markdown_table(concat({"classes", "method", "pairs"}, kCountHeaderMarkdown),
+                        class_rows(pairs, methods, "-"));
+}
+
+std::string class_table_csv(const std::vector<ScoredPair>& pairs,
+                            const std::vector<std::string>& methods) {
+  return csv_table(concat({"classes", "method", "pairs"}, kCountHeaderCsv),
+                   class_rows(pairs, methods, ""));
+}
+
+std::string level_table_markdown(const std::vector<LevelStats>& levels) {
+  return markdown_table(
+      {"level", "tree nodes", "pairs in sets", "correct pairs in sets", "correct share"},
+      level_rows(levels, "-"));
+}
+
+std::string level_table_csv(const std::vector<LevelStats>& levels) {
+  return csv_table(
+      {"level", "tree_nodes", "pairs_in_sets", "correct_pairs_in_sets", "correct_share"},
+      level_rows(levels, ""));
+}
+
+std::string method_table_markdown(const std::vector<ScoredPair>& pairs,
+                                  const std::vector<std::string>& methods) {
+  return markdown_table(concat({"method", "pairs"}, kCountHeaderMarkdown),
+                        method_rows(pairs, methods, "-"));
+}
+
+std::string method_table_csv(const std::vector<ScoredPair>& pairs,
+                             const std::vector<std::string>& methods) {
+  return csv_table(concat({"method", "pairs"}, kCountHeaderCsv), method_rows(pairs, methods, ""));
+}
+
+}  // namespace evbatch::eval

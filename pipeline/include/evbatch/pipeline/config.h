@@ -1,0 +1,44 @@
+#pragma once
+// The run configuration (`evbatch --config zoo.json`): models, pairs, directories and every
+// stage's options. Validated on load: unknown keys and wrong types are errors naming the path.
+
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "evbatch/pipeline/options_json.h"
+
+namespace evbatch::pipeline {
+
+struct ModelSpec {
+  std::string id;         // unique; names output files, so [A-Za-z0-9._-] only
+  std::string mesh;       // absolute path
+  std::string landmarks;  // absolute path, or empty when the model has no ground truth
+  std::string model_class;
+};
+
+enum class PairSelection { kAll, kWithinClass, kList };
+
+struct RunConfig {
+  std::string source;  // the config file's path
+  std::string name;
+  std::vector<ModelSpec> models;  // sorted by id
+  PairSelection pair_selection = PairSelection::kAll;
+  std::vector<std::pair<std::string, std::string>> pair_list;  // with kList
+  std::string output_dir;  // absolute
+  std::string cache_dir;   // absolute
+  SkeletonStageOptions skeleton;
+  MatchingOptions matching;
+  EvalStageOptions eval;
+};
+
+// Throws ConfigError (file and JSON path named) on any problem, including a missing file,
+// invalid JSON, duplicate ids, a glob that matches nothing and pair ids that are not models.
+[[nodiscard]] RunConfig load_config(const std::string& path);
+[[nodiscard]] RunConfig parse_config(const nlohmann::json& json, const std::string& source,
+                                     const std::string& base_dir);
+
+// The model pairs of a run as indices into config.models, i < j (ids in order).
+[[nodiscard]] std::vector<std::pair<int, int>> select_pairs(const RunConfig& config);
+
+}  // namespace evbatch::pipeline

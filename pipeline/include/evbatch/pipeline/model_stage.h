@@ -1,0 +1,51 @@
+#pragma once
+// Per model: mesh -> cached skeleton -> simplified skeleton -> feature graph -> labels.
+
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "evbatch/core/feature_graph.h"
+#include "evbatch/core/simplify_skeleton.h"
+#include "evbatch/pipeline/config.h"
+#include "evbatch/pipeline/skeleton_cache.h"
+
+namespace evbatch::pipeline {
+
+struct PreparedModel {
+  ModelSpec spec;
+  bool ok = false;
+  std::string failed_stage;  // "mesh", "skeleton", "features", "landmarks"
+  std::string error;         // names the file and the problem
+  std::string cache_key;     // skeleton cache key (mesh bytes + extraction options + version)
+  std::string landmarks_hash;  // content hash of the landmark file ("" without one)
+  bool cache_hit = false;
+  bool extracted = false;
+  std::string cache_problem;  // a corrupt entry that was reported and recomputed
+  nlohmann::json extraction;  // the cached payload minus the skeleton (check, wrap, timings)
+  SkeletonGraph raw_skeleton;
+  SimplifySkeletonResult simplified;
+  FeatureGraph features;
+  MdsResult mds;
+  double bbox_diagonal = 0.0;
+  bool has_ground_truth = false;
+  std::vector<std::string> labels;  // per feature: landmark name or ""
+  double extraction_seconds = 0.0;  // this run's child process time (0 on a cache hit)
+  double feature_seconds = 0.0;     // simplify + descriptors + MDS
+};
+
+struct ModelStageContext {
+  const RunConfig* config = nullptr;
+  const SkeletonCache* cache = nullptr;
+  std::string executable;   // for the extraction child process
+  std::string scratch_dir;  // where children write their results
+};
+
+// Never throws for a model's own problems: they come back as ok = false with the reason.
+[[nodiscard]] PreparedModel prepare_model(const ModelSpec& spec, const ModelStageContext& context);
+
+// The cache key of a model's skeleton: mesh file bytes, every extraction option, and versions.
+[[nodiscard]] std::string skeleton_cache_key(const std::string& mesh_bytes_hash,
+                                             const mesh::SkeletonExtractionOptions& options);
+
+}  // namespace evbatch::pipeline

@@ -1,0 +1,53 @@
+#pragma once
+// JSON binding of every stage's options struct. Each struct's fields are listed once, in a
+// describe() function that a reader (validating: unknown keys and wrong types are errors naming
+// their JSON path) and a writer (the canonical JSON used for cache keys and the run record) share.
+
+#include <nlohmann/json.hpp>
+#include <stdexcept>
+#include <string>
+
+#include "evbatch/core/feature_graph.h"
+#include "evbatch/core/match_shapes.h"
+#include "evbatch/core/simplify_skeleton.h"
+#include "evbatch/mesh/extract_skeleton.h"
+
+namespace evbatch::pipeline {
+
+// "<source>: <JSON path>: <problem>"
+class ConfigError : public std::runtime_error {
+ public:
+  ConfigError(const std::string& source, const std::string& json_path, const std::string& problem)
+      : std::runtime_error(source + ": " + (json_path.empty() ? "/" : json_path) + ": " + problem),
+        json_path_(json_path) {}
+  [[nodiscard]] const std::string& json_path() const { return json_path_; }
+
+ private:
+  std::string json_path_;
+};
+
+struct SkeletonStageOptions {
+  mesh::SkeletonExtractionOptions extraction;  // repair + mean curvature flow (cached stage)
+  SimplifySkeletonOptions simplify;
+  FeatureGraphOptions features;                // descriptors + MDS
+  double extraction_timeout_seconds = 900.0;   // per model, wall clock; the child is killed after
+};
+
+struct EvalStageOptions {
+  double tau = 0.1;  // labelling radius as a fraction of the mesh's bounding-box diagonal
+};
+
+// Reads `json` (an object) into `options`, starting from its current values.
+void read_options(const nlohmann::json& json, const std::string& source, const std::string& path,
+                  SkeletonStageOptions& options);
+void read_options(const nlohmann::json& json, const std::string& source, const std::string& path,
+                  MatchingOptions& options);
+void read_options(const nlohmann::json& json, const std::string& source, const std::string& path,
+                  EvalStageOptions& options);
+
+[[nodiscard]] nlohmann::json options_to_json(const SkeletonStageOptions& options);
+[[nodiscard]] nlohmann::json options_to_json(const mesh::SkeletonExtractionOptions& options);
+[[nodiscard]] nlohmann::json options_to_json(const MatchingOptions& options);
+[[nodiscard]] nlohmann::json options_to_json(const EvalStageOptions& options);
+
+}  // namespace evbatch::pipeline

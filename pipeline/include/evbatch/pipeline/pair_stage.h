@@ -1,0 +1,45 @@
+#pragma once
+// Per model pair: electors voting and the baselines, scored against the labels.
+
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "evbatch/eval/tables.h"
+#include "evbatch/pipeline/model_stage.h"
+
+namespace evbatch::pipeline {
+
+inline const std::vector<std::string> kMethods = {"electors_voting", "best_elector", "assignment"};
+
+struct PairOutcome {
+  int sequence = 0;           // position in the run's pair list (the sequencer's key)
+  std::string a, b;           // model ids, a < b
+  bool ok = false;
+  std::string error;          // when !ok: which model failed, or the matcher's error
+  bool scored = false;        // both models have ground truth
+  eval::ScoredPair scored_pair;
+  std::vector<eval::LevelStats> levels;
+  std::string fingerprint;    // inputs that determine the pair file (for --resume)
+  std::string pair_json;      // the pair file's text (deterministic: no timings)
+  double match_seconds = 0.0;
+  std::int64_t electors = 0;
+  bool truncated = false;
+};
+
+// Hash of everything a pair's result depends on: both skeleton keys, landmark files, and the
+// skeleton, matching and eval options.
+[[nodiscard]] std::string pair_fingerprint(const PreparedModel& a, const PreparedModel& b,
+                                           const RunConfig& config);
+
+[[nodiscard]] PairOutcome match_pair(int sequence, const PreparedModel& a, const PreparedModel& b,
+                                     const RunConfig& config);
+
+// Rebuilds an outcome from a pair file written by an earlier run (for --resume). Returns false
+// when the file is absent, unreadable, or its fingerprint differs.
+[[nodiscard]] bool load_pair_outcome(const std::string& path, const std::string& fingerprint,
+                                     int sequence, PairOutcome& outcome);
+
+[[nodiscard]] std::string pair_file_name(const std::string& a, const std::string& b);
+
+}  // namespace evbatch::pipeline

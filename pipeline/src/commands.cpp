@@ -1,0 +1,173 @@
+#include "evbatch/pipeline/commands.h"
+
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <iostream>
+
+#include "evbatch/core/match_shapes.h"
+#include "evbatch/core/simplify_skeleton.h"
+#include "evbatch/pipeline/batch_run.h"
+#include "evbatch/pipeline/extract_worker.h"
+#include "evbatch/pipeline/file_util.h"
+#include "evbatch/pipeline/skeleton_io.h"
+
+#ifndef EVBATCH_VERSION
+#define EVBATCH_VERSION "0.0.0"
+#endif
+
+namespace evbatch::pipeline {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+// Stage options for the direct subcommands: defaults, or a config file's skeleton/matching.
+struct DirectOptions {
+  SkeletonStageOptions skeleton;
+  MatchingOptions matching;
+};
+
+DirectOptions direct_options(const std::string& config_path) {
+  DirectOptions options;
+  if (!config_path.empty()) {
+    const RunConfig config = load_config(config_path);
+    options.skeleton = config.skeleton;
+    options.matching = config.matching;
+  }
+  return options;
+}
+
+struct DirectModel {
+  SimplifySkeletonResult simplified;
+  FeatureGraph features;
+};
+
+DirectModel prepare_direct(const std::string& mesh_path, const SkeletonStageOptions& options,
+                           const std::string& executable) {
+  const std::string scratch = (fs::temp_directory_path() / "evbatch-scratch").string();
+  const ChildExtraction child = extract_in_child_process(
+      executable, mesh_path, options.extraction, options.extraction_timeout_seconds, scratch);
+  if (!child.ok) throw std::runtime_error(mesh_path + ": " + child.error);
+  const json payload = json::parse(child.payload);
+  DirectModel model;
+  model.simplified = simplify_skeleton(skeleton_from_json(payload.at("skeleton"), mesh_path), options.simplify);
+  model.features = build_feature_graph(model.simplified.skeleton, options.features).graph;
+  return model;
+}
+
+FeatureNodes feature_nodes_of(const FeatureGraph& g) {
+  FeatureNodes nodes;
+  nodes.skeletal_index = g.skeletal_index;
+  nodes.kind = g.kind;
+  nodes.junction_count = g.junction_count;
+  return nodes;
+}
+
+}  // namespace
+
+int run_command_line(int argc, char** argv) {
+  if (argc >= 2 && std::strcmp(argv[1], kExtractWorkerCommand) == 0) {
+    return run_extract_worker(argc, argv);
+  }
+  CLI::App app{"evbatch: batch semantic shape correspondence by electors voting "
+               "(Au et al., Eurographics 2010)"};
+  app.set_version_flag("--version", std::string("evbatch ") + EVBATCH_VERSION);
+  std::string config_path, out_dir, cache_dir;
+  int threads = 0;
+  bool resume = false, quiet = false;
+  app.add_option("--config", config_path, "run configuration (JSON); see README")->check(CLI::ExistingFile);
+  app.add_option("--threads", threads, "worker threads (default: all cores)")->check(CLI::NonNegativeNumber);
+  app.add_option("--out", out_dir, "output folder (overrides the config's output_dir)");
+  app.add_option("--cache", cache_dir, "skeleton cache folder (overrides the config's cache_dir)");
+  app.add_flag("--resume", resume, "finish an interrupted run, reusing its pair results");
+  app.add_flag("--quiet", quiet, "print only errors");
+
+  CLI::App* skeleton_cmd = app.add_subcommand("skeleton", "extract one mesh's skeleton and export it");
+  std::string skeleton_mesh, skeleton_json, skeleton_obj, skeleton_config;
+  skeleton_cmd->add_option("mesh", skeleton_mesh, "mesh file (OFF, OBJ, PLY, STL)")->required()->check(CLI::ExistingFile);
+  skeleton_cmd->add_option("--json", skeleton_json, "write skeleton and feature graph as JSON");
+  skeleton_cmd->add_option("--obj", skeleton_obj, "write OBJ polylines (MeshLab, Blender)");
+  skeleton_cmd->add_option("--config", skeleton_config, "take skeleton options from a run config");
+
+  CLI::App* match_cmd = app.add_subcommand("match", "match two meshes directly and print the correspondence");
+  std::string mesh_a, mesh_b, match_config, match_out;
+  match_cmd->add_option("mesh_a", mesh_a, "first mesh")->required()->check(CLI::ExistingFile);
+  match_cmd->add_option("mesh_b", mesh_b, "second mesh")->required()->check(CLI::ExistingFile);
+  match_cmd->add_option("--config", match_config, "take skeleton and matching options from a run config");
+  match_cmd->add_option("--out", match_out, "also write the result as JSON");
+  std::vector<std::string> required_pairs;
+  match_cmd->add_option("--require", required_pairs,
+                        "feature pair P:Q (feature indices) that every elector must contain (§6)");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;
+  }
+
+  try {
+    const std::string executable = current_executable();
+    if (*skeleton_cmd) {
+      const DirectOptions options = direct_options(skeleton_config);
+      const DirectModel model = prepare_direct(skeleton_mesh, options.skeleton, executable);
+      const FeatureNodes nodes = feature_nodes_of(model.features);
+      const json out = {{"skeleton", skeleton_to_json(model.simplified.skeleton)},
+                        {"features", feature_graph_to_json(model.simplified.skeleton, nodes)}};
+      if (!skeleton_json.empty()) write_file_atomic(skeleton_json, out.dump() + "\n");
+      if (!skeleton_obj.empty()) write_file_atomic(skeleton_obj, skeleton_to_obj(model.simplified.skeleton, &nodes));
+      std::printf("%s: %d skeletal nodes, %d junctions, %d terminals\n", skeleton_mesh.c_str(),
+                  model.simplified.skeleton.node_count(), model.features.junction_count,
+                  model.features.size() - model.features.junction_count);
+      return 0;
+    }
+    if (*match_cmd) {
+      DirectOptions options = direct_options(match_config);
+      for (const std::string& text : required_pairs) {
+        const auto colon = text.find(':');
+        if (colon == std::string::npos) {
+          std::fprintf(stderr, "error: --require expects P:Q, got '%s'\n", text.c_str());
+          return 2;
+        }
+        options.matching.search.required_pairs.push_back(
+            {std::stoi(text.substr(0, colon)), std::stoi(text.substr(colon + 1))});
+      }
+      const DirectModel a = prepare_direct(mesh_a, options.skeleton, executable);
+      const DirectModel b = prepare_direct(mesh_b, options.skeleton, executable);
+      const MatchResult r = match_feature_graphs(a.features, b.features, options.matching);
+      json pairs = json::array();
+      for (const MatchedPair& m : r.electors_voting.pairs) {
+        pairs.push_back({{"p", m.p}, {"q", m.q}, {"votes", m.votes},
+                         {"kind", a.features.is_junction(m.p) ? "junction" : "terminal"}});
+      }
+      const json out = {{"a", mesh_a}, {"b", mesh_b}, {"features_a", a.features.size()},
+                        {"features_b", b.features.size()}, {"electors", r.search.electors},
+                        {"truncated", r.search.truncated}, {"pairs", pairs}};
+      std::printf("%s\n", out.dump(1).c_str());
+      if (!match_out.empty()) write_file_atomic(match_out, out.dump(1) + "\n");
+      return 0;
+    }
+    if (config_path.empty()) {
+      std::fprintf(stderr, "error: --config FILE is required (or a subcommand); see --help\n");
+      return 2;
+    }
+    RunConfig config = load_config(config_path);
+    if (!out_dir.empty()) config.output_dir = fs::absolute(out_dir).lexically_normal().string();
+    if (!cache_dir.empty()) config.cache_dir = fs::absolute(cache_dir).lexically_normal().string();
+    RunOptions run_options;
+    run_options.threads = threads;
+    run_options.resume = resume;
+    run_options.quiet = quiet;
+    run_options.executable = executable;
+    return run_batch(config, run_options).exit_code;
+  } catch (const ConfigError& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return 1;
+  }
+}
+
+}  // namespace evbatch::pipeline

@@ -1,0 +1,171 @@
+#include "evbatch/pipeline/extract_worker.h"
+
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/personality.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <cstring>
+#include <filesystem>
+#include <thread>
+#include <vector>
+
+#include "evbatch/mesh/read_mesh.h"
+#include "evbatch/pipeline/file_util.h"
+#include "evbatch/pipeline/options_json.h"
+#include "evbatch/pipeline/skeleton_io.h"
+
+namespace evbatch::pipeline {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+std::string current_executable() {
+  std::error_code error;
+  const fs::path self = fs::read_symlink("/proc/self/exe", error);
+  if (error) throw std::runtime_error("cannot resolve /proc/self/exe: " + error.message());
+  return self.string();
+}
+
+json extraction_payload(const std::string& mesh_path, const mesh::SkeletonExtractionOptions& options) {
+  const mesh::TriangleMesh input = mesh::read_mesh(mesh_path);
+  const mesh::SkeletonExtractionResult r = mesh::extract_skeleton(input, options);
+  const mesh::MeshCheck& c = r.input_check;
+  json check = {{"vertices", c.vertices},
+                {"triangles", c.triangles},
+                {"components", c.components},
+                {"degenerate_triangles", c.degenerate_triangles},
+                {"boundary_edges", c.boundary_edges},
+                {"non_manifold_edges", c.non_manifold_edges},
+                {"non_manifold_vertices", c.non_manifold_vertices},
+                {"isolated_vertices", c.isolated_vertices},
+                {"bbox_diagonal", c.bbox_diagonal},
+                {"bbox_min", {c.bbox_min.x(), c.bbox_min.y(), c.bbox_min.z()}},
+                {"bbox_max", {c.bbox_max.x(), c.bbox_max.y(), c.bbox_max.z()}},
+                {"problems", c.problems()}};
+  return {{"format", "evbatch.skeleton_extraction"},
+          {"version", kExtractionPayloadVersion},
+          {"skeleton", skeleton_to_json(r.skeleton)},
+          {"input_check", check},
+          {"wrapped", r.wrapped},
+          {"wrap_reason", r.wrap_reason},
+          {"skeletonised_vertices", r.skeletonised_vertices},
+          {"skeletonised_triangles", r.skeletonised_triangles},
+          {"seconds",
+           {{"repair", r.repair_seconds}, {"skeleton", r.skeleton_seconds}, {"radius", r.radius_seconds}}}};
+}
+
+int run_extract_worker(int argc, char** argv) {
+  std::string mesh_path, options_text, out_path;
+  for (int i = 2; i + 1 < argc; i += 2) {
+    const std::string flag = argv[i];
+    if (flag == "--mesh") mesh_path = argv[i + 1];
+    else if (flag == "--options") options_text = argv[i + 1];
+    else if (flag == "--out") out_path = argv[i + 1];
+  }
+  if (mesh_path.empty() || out_path.empty()) {
+    std::fprintf(stderr, "%s: needs --mesh, --options and --out\n", kExtractWorkerCommand);
+    return 64;
+  }
+  try {
+    SkeletonStageOptions stage;
+    read_options(json::parse(options_text), "extract-worker options", "", stage);
+    write_file_atomic(out_path, extraction_payload(mesh_path, stage.extraction).dump());
+    return 0;
+  } catch (const std::exception& e) {
+    try {
+      write_file_atomic(out_path, json{{"error", e.what()}}.dump());
+    } catch (...) {
+    }
+    return 2;
+  }
+}
+
+ChildExtraction extract_in_child_process(const std::string& executable, const std::string& mesh_path,
+                                         const mesh::SkeletonExtractionOptions& options,
+                                         double timeout_seconds, const std::string& scratch_dir) {
+  static std::atomic<unsigned long> counter{0};
+  ChildExtraction result;
+  const auto start = std::chrono::steady_clock::now();
+  fs::create_directories(scratch_dir);
+  const std::string stem = (fs::path(scratch_dir) / ("extract." + std::to_string(::getpid()) + "." +
+                                                     std::to_string(counter.fetch_add(1))))
+                               .string();
+  const std::string out_path = stem + ".json";
+  const std::string log_path = stem + ".log";
+  SkeletonStageOptions stage;
+  stage.extraction = options;
+  const std::string options_text = options_to_json(stage).dump();
+  // Everything the child needs is prepared before fork(): after it, only async-signal-safe calls.
+  std::vector<std::string> args = {executable, kExtractWorkerCommand, "--mesh", mesh_path,
+                                   "--options", options_text, "--out", out_path};
+  std::vector<char*> argv;
+  for (std::string& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  const int log_fd = ::open(log_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  const pid_t pid = ::fork();
+  if (pid < 0) {
+    result.error = std::string("cannot start the extraction process: ") + std::strerror(errno);
+    if (log_fd >= 0) ::close(log_fd);
+    return result;
+  }
+  if (pid == 0) {
+    ::personality(ADDR_NO_RANDOMIZE);  // identical heap layout in every run (see header)
+    if (log_fd >= 0) {
+      ::dup2(log_fd, STDOUT_FILENO);
+      ::dup2(log_fd, STDERR_FILENO);
+    }
+    ::execv(argv[0], argv.data());
+    ::_exit(127);
+  }
+  if (log_fd >= 0) ::close(log_fd);
+  int status = 0;
+  bool timed_out = false;
+  while (true) {
+    const pid_t done = ::waitpid(pid, &status, WNOHANG);
+    if (done == pid) break;
+    if (done < 0 && errno != EINTR) break;
+    const double elapsed =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (timeout_seconds > 0 && elapsed > timeout_seconds) {
+      ::kill(pid, SIGKILL);
+      ::waitpid(pid, &status, 0);
+      timed_out = true;
+      break;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  std::string payload;
+  std::error_code exists_error;
+  if (fs::exists(out_path, exists_error)) payload = read_file(out_path);
+  fs::remove(out_path, exists_error);
+  std::string log;
+  if (fs::exists(log_path, exists_error)) log = read_file(log_path);
+  fs::remove(log_path, exists_error);
+  if (timed_out) {
+    result.error = "skeleton extraction timed out after " + std::to_string(timeout_seconds) + " s";
+  } else if (WIFSIGNALED(status)) {
+    result.error = std::string("skeleton extraction crashed (signal ") +
+                   ::strsignal(WTERMSIG(status)) + ")";
+  } else if (WIFEXITED(status) && WEXITSTATUS(status) == 0 && !payload.empty()) {
+    result.ok = true;
+    result.payload = std::move(payload);
+  } else {
+    try {
+      result.error = json::parse(payload).at("error").get<std::string>();
+    } catch (...) {
+      result.error = "skeleton extraction failed (exit " +
+                     std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : -1) + ")";
+    }
+  }
+  if (!result.ok && !log.empty()) {
+    const std::size_t keep = 400;
+    result.error += "; child output: " + (log.size() > keep ? log.substr(log.size() - keep) : log);
+  }
+  return result;
+}
+
+}  // namespace evbatch::pipeline

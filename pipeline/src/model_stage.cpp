@@ -1,0 +1,131 @@
+#include "evbatch/pipeline/model_stage.h"
+
+#include <chrono>
+#include <filesystem>
+
+#include "evbatch/eval/label_feature_nodes.h"
+#include "evbatch/eval/landmarks.h"
+#include "evbatch/mesh/read_mesh.h"
+#include "evbatch/pipeline/content_hash.h"
+#include "evbatch/pipeline/extract_worker.h"
+#include "evbatch/pipeline/file_util.h"
+#include "evbatch/pipeline/skeleton_io.h"
+
+namespace evbatch::pipeline {
+using nlohmann::json;
+
+namespace {
+double seconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+PreparedModel fail(PreparedModel model, std::string stage, std::string error) {
+  model.ok = false;
+  model.failed_stage = std::move(stage);
+  model.error = std::move(error);
+  return model;
+}
+
+// Parses a payload (from the cache or a child) into the model; throws on a malformed payload.
+void take_payload(PreparedModel& model, const std::string& text, const std::string& source) {
+  json payload = json::parse(text);
+  if (payload.value("format", "") != "evbatch.skeleton_extraction" ||
+      payload.value("version", 0) != kExtractionPayloadVersion) {
+    throw std::runtime_error(source + ": not an evbatch skeleton extraction payload");
+  }
+  model.raw_skeleton = skeleton_from_json(payload.at("skeleton"), source);
+  payload.erase("skeleton");
+  model.bbox_diagonal = payload.at("input_check").at("bbox_diagonal").get<double>();
+  model.extraction = std::move(payload);
+}
+}  // namespace
+
+std::string skeleton_cache_key(const std::string& mesh_bytes_hash,
+                               const mesh::SkeletonExtractionOptions& options) {
+  json versions = {{"payload", kExtractionPayloadVersion}, {"skeleton_json", kSkeletonJsonVersion}};
+  return make_cache_key(mesh_bytes_hash, options_to_json(options).dump() + versions.dump(),
+                        kExtractionPayloadVersion);
+}
+
+PreparedModel prepare_model(const ModelSpec& spec, const ModelStageContext& context) {
+  PreparedModel model;
+  model.spec = spec;
+  const RunConfig& config = *context.config;
+  const mesh::SkeletonExtractionOptions& extraction = config.skeleton.extraction;
+  std::string mesh_hash;
+  try {
+    ContentHasher hasher;
+    hasher.update_file(spec.mesh);
+    mesh_hash = hasher.hex();
+  } catch (const std::exception& e) {
+    return fail(std::move(model), "mesh", e.what());
+  }
+  model.cache_key = skeleton_cache_key(mesh_hash, extraction);
+
+  // Skeleton: cache, else a fresh child process; a corrupt entry is reported and recomputed.
+  bool have_payload = false;
+  const SkeletonCache::LoadResult cached = context.cache->load(model.cache_key);
+  if (cached.status == SkeletonCache::LoadResult::kHit) {
+    try {
+      take_payload(model, cached.payload, context.cache->entry_path(model.cache_key));
+      model.cache_hit = have_payload = true;
+    } catch (const std::exception& e) {
+      model.cache_problem = e.what();
+    }
+  } else if (cached.status == SkeletonCache::LoadResult::kCorrupt) {
+    model.cache_problem = cached.problem;
+  }
+  if (!have_payload) {
+    const ChildExtraction child =
+        extract_in_child_process(context.executable, spec.mesh, extraction,
+                                 config.skeleton.extraction_timeout_seconds, context.scratch_dir);
+    model.extraction_seconds = child.seconds;
+    model.extracted = true;
+    if (!child.ok) return fail(std::move(model), "skeleton", spec.mesh + ": " + child.error);
+    try {
+      take_payload(model, child.payload, spec.mesh);
+    } catch (const std::exception& e) {
+      return fail(std::move(model), "skeleton", e.what());
+    }
+    context.cache->store(model.cache_key, child.payload);
+  }
+
+  const auto start = std::chrono::steady_clock::now();
+  try {
+    model.simplified = simplify_skeleton(model.raw_skeleton, config.skeleton.simplify);
+    FeatureGraphResult built = build_feature_graph(model.simplified.skeleton, config.skeleton.features);
+    model.features = std::move(built.graph);
+    model.mds = built.mds;
+  } catch (const std::exception& e) {
+    return fail(std::move(model), "features", spec.mesh + ": " + e.what());
+  }
+  model.feature_seconds = seconds_since(start);
+
+  if (!spec.landmarks.empty()) {
+    try {
+      model.landmarks_hash = content_hash_hex(read_file(spec.landmarks));
+      const eval::LandmarkSet landmarks = eval::read_landmarks_file(spec.landmarks);
+      bool needs_vertices = false;
+      for (const eval::Landmark& l : landmarks.landmarks) needs_vertices |= l.vertex.has_value();
+      std::vector<Eigen::Vector3d> vertices;
+      if (needs_vertices) vertices = mesh::read_mesh(spec.mesh).vertices;
+      const std::vector<Eigen::Vector3d> points =
+          eval::resolve_landmark_points(landmarks, vertices, spec.landmarks);
+      std::vector<Eigen::Vector3d> positions;
+      for (int f = 0; f < model.features.size(); ++f) positions.push_back(model.features.position.col(f));
+      eval::LabellingOptions labelling;
+      labelling.tau = config.eval.tau;
+      model.labels = eval::label_feature_nodes(positions, model.features.kind, landmarks, points,
+                                               model.bbox_diagonal, labelling);
+      model.has_ground_truth = true;
+    } catch (const std::exception& e) {
+      return fail(std::move(model), "landmarks", e.what());
+    }
+  } else {
+    model.labels.assign(model.features.size(), "");
+  }
+  model.ok = true;
+  return model;
+}
+
+}  // namespace evbatch::pipeline

@@ -1,0 +1,218 @@
+#include "evbatch/pipeline/options_json.h"
+
+#include <cmath>
+#include <set>
+#include <type_traits>
+
+namespace evbatch::pipeline {
+namespace {
+
+using nlohmann::json;
+
+// Field lists, one per struct; the reader and writer below are visitors over them.
+template <class V>
+void describe(V& v, mesh::RepairOptions& o) {
+  v("alpha_relative", o.alpha_relative);
+  v("offset_relative", o.offset_relative);
+  v("always_wrap", o.always_wrap);
+}
+template <class V>
+void describe(V& v, mesh::McfSkeletonOptions& o) {
+  v("max_triangle_angle_degrees", o.max_triangle_angle_degrees);
+  v("min_edge_length_relative", o.min_edge_length_relative);
+  v("max_iterations", o.max_iterations);
+  v("area_variation_factor", o.area_variation_factor);
+  v("quality_speed_tradeoff", o.quality_speed_tradeoff);
+  v("medially_centered_speed_tradeoff", o.medially_centered_speed_tradeoff);
+  v("is_medially_centered", o.is_medially_centered);
+}
+template <class V>
+void describe(V& v, mesh::SkeletonExtractionOptions& o) {
+  v.object("repair", o.repair);
+  v.object("mcf", o.mcf);
+}
+template <class V>
+void describe(V& v, SimplifySkeletonOptions& o) {
+  v("prune_ratio", o.prune_ratio);
+  v("merge_ratio", o.merge_ratio);
+  v("sibling_ratio", o.sibling_ratio);
+  v("keep_largest_component", o.keep_largest_component);
+  v("max_operations", o.max_operations);
+}
+template <class V>
+void describe(V& v, SkeletonDescriptorOptions& o) {
+  v("length_weighted_path_radius", o.length_weighted_path_radius);
+}
+template <class V>
+void describe(V& v, MdsOptions& o) {
+  v("max_iterations", o.max_iterations);
+  v("relative_stress_tolerance", o.relative_stress_tolerance);
+  v("normalise_size", o.normalise_size);
+}
+template <class V>
+void describe(V& v, FeatureGraphOptions& o) {
+  v.object("descriptors", o.descriptors);
+  v.object("mds", o.mds);
+  v("embed_all_skeletal_nodes", o.embed_all_skeletal_nodes);
+}
+template <class V>
+void describe(V& v, SkeletonStageOptions& o) {
+  v.object("repair", o.extraction.repair);
+  v.object("mcf", o.extraction.mcf);
+  v.object("simplify", o.simplify);
+  v.object("features", o.features);
+  v("extraction_timeout_seconds", o.extraction_timeout_seconds);
+}
+template <class V>
+void describe(V& v, ElectorsSearchOptions& o) {
+  v("epsilon_c", o.epsilon_c);
+  v("epsilon_rd", o.epsilon_rd);
+  v("t4_pair_count", o.t4_pair_count);
+  v("t2_from_level", o.t2_from_level);
+  v("t4_from_level", o.t4_from_level);
+  v("elector_min_level", o.elector_min_level);
+  v("enable_t1", o.enable_t1);
+  v("enable_t2", o.enable_t2);
+  v("enable_t3", o.enable_t3);
+  v("enable_t4", o.enable_t4);
+  v("allow_mixed_pairs", o.allow_mixed_pairs);
+  v("t4_degenerate_tolerance", o.t4_degenerate_tolerance);
+  v("max_level", o.max_level);
+  v("max_electors", o.max_electors);
+  v("max_tree_nodes", o.max_tree_nodes);
+  v("time_limit_seconds", o.time_limit_seconds);
+}
+template <class V>
+void describe(V& v, VotingOptions& o) {
+  v("topology_check", o.topology_check);
+  v("min_votes", o.min_votes);
+}
+template <class V>
+void describe(V& v, AssignmentBaselineOptions& o) {
+  v("radius_weight", o.radius_weight);
+  v("profile_weight", o.profile_weight);
+  v("epsilon_c", o.epsilon_c);
+  v("allow_mixed_pairs", o.allow_mixed_pairs);
+}
+template <class V>
+void describe(V& v, MatchingOptions& o) {
+  v.object("search", o.search);
+  v.object("voting", o.voting);
+  v.object("assignment", o.assignment);
+  v("run_best_elector", o.run_best_elector);
+  v("run_assignment", o.run_assignment);
+}
+template <class V>
+void describe(V& v, EvalStageOptions& o) {
+  v("tau", o.tau);
+}
+
+class Reader {
+ public:
+  Reader(const json& object, std::string source, std::string path)
+      : object_(object), source_(std::move(source)), path_(std::move(path)) {
+    if (!object_.is_object()) fail(path_, "expected an object");
+  }
+
+  template <class T>
+  void operator()(const char* name, T& value) {
+    const auto it = object_.find(name);
+    seen_.insert(name);
+    if (it == object_.end()) return;
+    const std::string path = path_ + "/" + name;
+    if constexpr (std::is_same_v<T, bool>) {
+      if (!it->is_boolean()) fail(path, "expected true or false");
+      value = it->get<bool>();
+    } else if constexpr (std::is_integral_v<T>) {
+      if (!it->is_number_integer()) fail(path, "expected an integer");
+      value = it->get<T>();
+    } else if constexpr (std::is_floating_point_v<T>) {
+      if (!it->is_number()) fail(path, "expected a number");
+      value = it->get<T>();
+      if (!std::isfinite(value)) fail(path, "expected a finite number");
+    } else {
+      static_assert(std::is_same_v<T, std::string>);
+      if (!it->is_string()) fail(path, "expected a string");
+      value = it->get<std::string>();
+    }
+  }
+
+  template <class T>
+  void object(const char* name, T& value) {
+    seen_.insert(name);
+    const auto it = object_.find(name);
+    if (it == object_.end()) return;
+    Reader nested(*it, source_, path_ + "/" + name);
+    describe(nested, value);
+    nested.finish();
+  }
+
+  void finish() const {
+    for (const auto& [key, unused] : object_.items()) {
+      if (seen_.count(key) == 0) fail(path_ + "/" + key, "unknown key");
+    }
+  }
+
+ private:
+  [[noreturn]] void fail(const std::string& path, const std::string& problem) const {
+    throw ConfigError(source_, path, problem);
+  }
+  const json& object_;
+  std::string source_;
+  std::string path_;
+  std::set<std::string> seen_;
+};
+
+class Writer {
+ public:
+  template <class T>
+  void operator()(const char* name, T& value) {
+    out[name] = value;
+  }
+  template <class T>
+  void object(const char* name, T& value) {
+    Writer nested;
+    describe(nested, value);
+    out[name] = std::move(nested.out);
+  }
+  json out = json::object();
+};
+
+template <class T>
+void read_any(const json& j, const std::string& source, const std::string& path, T& options) {
+  Reader reader(j, source, path);
+  describe(reader, options);
+  reader.finish();
+}
+
+template <class T>
+json write_any(const T& options) {
+  T copy = options;
+  Writer writer;
+  describe(writer, copy);
+  return writer.out;
+}
+
+}  // namespace
+
+void read_options(const json& j, const std::string& source, const std::string& path,
+                  SkeletonStageOptions& options) {
+  read_any(j, source, path, options);
+}
+void read_options(const json& j, const std::string& source, const std::string& path,
+                  MatchingOptions& options) {
+  read_any(j, source, path, options);
+  // required_pairs are per model pair, not per run: not a config field (see `evbatch match`).
+}
+void read_options(const json& j, const std::string& source, const std::string& path,
+                  EvalStageOptions& options) {
+  read_any(j, source, path, options);
+  if (!(options.tau > 0.0)) throw ConfigError(source, path + "/tau", "must be > 0");
+}
+
+json options_to_json(const SkeletonStageOptions& options) { return write_any(options); }
+json options_to_json(const mesh::SkeletonExtractionOptions& options) { return write_any(options); }
+json options_to_json(const MatchingOptions& options) { return write_any(options); }
+json options_to_json(const EvalStageOptions& options) { return write_any(options); }
+
+}  // namespace evbatch::pipeline

@@ -1,0 +1,7 @@
+evbatch_add_test(evbatch_eval_tests
+  SOURCES
+    landmarks_test.cpp
+    label_feature_nodes_test.cpp
+    score_pair_test.cpp
+    tables_test.cpp
+  LIBS evbatch::eval)

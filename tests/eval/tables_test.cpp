@@ -1,0 +1,181 @@
+#include "evbatch/eval/tables.h"
+
+#include <gtest/gtest.h>
+
+#include <clocale>
+#include <stdexcept>
+
+#include "evbatch/eval/text_format.h"
+
+namespace evbatch::eval {
+namespace {
+
+const std::vector<std::string> kMethods = {"electors_voting", "best_elector"};
+const std::vector<std::string> kModels = {"horse-1", "cow3", "cat_2"};  // unsorted on purpose
+
+// Hand-made scores: (horse-1, cat_2) with two methods, (cat_2, cow3) with one; (cow3, horse-1)
+// was not scored.
+std::vector<ScoredPair> make_pairs() {
+  ScoredPair horse_cat;
+  horse_cat.a = "horse-1";
+  horse_cat.b = "cat_2";
+  horse_cat.class_a = "horse";
+  horse_cat.class_b = "feline";
+  horse_cat.by_method["electors_voting"] = MatchCounts{2, 5, 6, 2};
+  horse_cat.by_method["best_elector"] = MatchCounts{1, 2, 2, 4};
+  ScoredPair cat_cow;
+  cat_cow.a = "cat_2";
+  cat_cow.b = "cow3";
+  cat_cow.class_a = "feline";
+  cat_cow.class_b = "cow";
+  cat_cow.by_method["electors_voting"] = MatchCounts{0, 0, 1, 3};
+  return {horse_cat, cat_cow};
+}
+
+TEST(TextFormatTest, FixedThreeDecimals) {
+  EXPECT_EQ(format_fixed(1.0), "1.000");
+  EXPECT_EQ(format_fixed(2.0 / 3.0), "0.667");
+  EXPECT_EQ(format_fixed(2.0 / 7.0), "0.286");
+  EXPECT_EQ(format_fixed(0.0), "0.000");
+  EXPECT_EQ(format_fixed(-0.0001), "0.000");
+  EXPECT_EQ(format_fixed(12.5, 1), "12.5");
+  EXPECT_EQ(format_ratio(std::nullopt), "-");
+  EXPECT_EQ(format_ratio(std::nullopt, ""), "");
+  EXPECT_EQ(format_ratio(0.25), "0.250");
+}
+
+TEST(TextFormatTest, IgnoresProcessLocale) {
+  const char* previous = std::setlocale(LC_NUMERIC, nullptr);
+  const std::string saved = previous ? previous : "C";
+  if (std::setlocale(LC_NUMERIC, "de_DE.UTF-8") == nullptr &&
+      std::setlocale(LC_NUMERIC, "fr_FR.UTF-8") == nullptr) {
+    GTEST_SKIP() << "no locale with a decimal comma installed";
+  }
+  const std::string text = format_fixed(0.5);
+  std::setlocale(LC_NUMERIC, saved.c_str());
+  EXPECT_EQ(text, "0.500");
+}
+
+TEST(TextFormatTest, CsvAndMarkdownEscaping) {
+  EXPECT_EQ(csv_field("horse-1_b"), "horse-1_b");
+  EXPECT_EQ(csv_field("a,b"), "\"a,b\"");
+  EXPECT_EQ(csv_field("say \"hi\""), "\"say \"\"hi\"\"\"");
+  EXPECT_EQ(csv_field("two\nlines"), "\"two\nlines\"");
+  EXPECT_EQ(markdown_cell("cow|horse"), "cow\\|horse");
+}
+
+TEST(TablesTest, PairMatrixMarkdown) {
+  EXPECT_EQ(pair_matrix_markdown(make_pairs(), kModels, "electors_voting"),
+            "| model | cat_2 | cow3 | horse-1 |\n"
+            "| --- | --- | --- | --- |\n"
+            "| cat_2 |  | -/0.000 | 0.400/1.000 |\n"
+            "| cow3 | -/0.000 |  |  |\n"
+            "| horse-1 | 0.400/1.000 |  |  |\n");
+  EXPECT_EQ(pair_matrix_markdown(make_pairs(), kModels, "best_elector"),
+            "| model | cat_2 | cow3 | horse-1 |\n"
+            "| --- | --- | --- | --- |\n"
+            "| cat_2 |  |  | 0.500/0.250 |\n"
+            "| cow3 |  |  |  |\n"
+            "| horse-1 | 0.500/0.250 |  |  |\n");
+}
+
+TEST(TablesTest, PairMatrixKeepsBothDirectionsWhenBothScored) {
+  ScoredPair forward;
+  forward.a = "p";
+  forward.b = "q";
+  forward.by_method["m"] = MatchCounts{1, 1, 1, 1};
+  ScoredPair backward = forward;
+  std::swap(backward.a, backward.b);
+  backward.by_method["m"] = MatchCounts{1, 2, 2, 4};
+  EXPECT_EQ(pair_matrix_markdown({forward, backward}, {"q", "p"}, "m"),
+            "| model | p | q |\n"
+            "| --- | --- | --- |\n"
+            "| p |  | 1.000/1.000 |\n"
+            "| q | 0.500/0.250 |  |\n");
+}
+
+TEST(TablesTest, PairMatrixCsv) {
+  EXPECT_EQ(pair_matrix_csv(make_pairs(), kModels, kMethods),
+            "a,b,method,correct,judged,returned,ground_truth,precision,recall,strict_precision\n"
+            "cat_2,cow3,electors_voting,0,0,1,3,,0.000,0.000\n"
+            "horse-1,cat_2,electors_voting,2,5,6,2,0.400,1.000,0.333\n"
+            "horse-1,cat_2,best_elector,1,2,2,4,0.500,0.250,0.500\n");
+  EXPECT_EQ(pair_matrix_csv(make_pairs(), kModels, "best_elector"),
+            "a,b,method,correct,judged,returned,ground_truth,precision,recall,strict_precision\n"
+            "horse-1,cat_2,best_elector,1,2,2,4,0.500,0.250,0.500\n");
+}
+
+TEST(TablesTest, CsvQuotesModelIdsWithCommas) {
+  ScoredPair pair;
+  pair.a = "odd,id";
+  pair.b = "x\"y";
+  pair.by_method["m"] = MatchCounts{0, 0, 0, 0};
+  EXPECT_EQ(pair_matrix_csv({pair}, {"odd,id", "x\"y"}, "m"),
+            "a,b,method,correct,judged,returned,ground_truth,precision,recall,strict_precision\n"
+            "\"odd,id\",\"x\"\"y\",m,0,0,0,0,,,\n");
+}
+
+TEST(TablesTest, PairMatrixRejectsUnknownIdsAndRepeatedPairs) {
+  EXPECT_THROW((void)pair_matrix_markdown(make_pairs(), {"cat_2", "cow3"}, "electors_voting"),
+               std::invalid_argument);
+  std::vector<ScoredPair> twice = make_pairs();
+  twice.push_back(twice.front());
+  EXPECT_THROW((void)pair_matrix_csv(twice, kModels, "electors_voting"), std::invalid_argument);
+}
+
+TEST(TablesTest, ClassTableMarkdownAndCsv) {
+  EXPECT_EQ(class_table_markdown(make_pairs(), kMethods),
+            "| classes | method | pairs | correct | judged | returned | ground truth | precision | "
+            "recall | strict precision |\n"
+            "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n"
+            "| cow\\|feline | electors_voting | 1 | 0 | 0 | 1 | 3 | - | 0.000 | 0.000 |\n"
+            "| cow\\|feline | best_elector | 0 | 0 | 0 | 0 | 0 | - | - | - |\n"
+            "| feline\\|horse | electors_voting | 1 | 2 | 5 | 6 | 2 | 0.400 | 1.000 | 0.333 |\n"
+            "| feline\\|horse | best_elector | 1 | 1 | 2 | 2 | 4 | 0.500 | 0.250 | 0.500 |\n"
+            "| all | electors_voting | 2 | 2 | 5 | 7 | 5 | 0.400 | 0.400 | 0.286 |\n"
+            "| all | best_elector | 1 | 1 | 2 | 2 | 4 | 0.500 | 0.250 | 0.500 |\n");
+  EXPECT_EQ(class_table_csv(make_pairs(), {"electors_voting"}),
+            "classes,method,pairs,correct,judged,returned,ground_truth,precision,recall,"
+            "strict_precision\n"
+            "cow|feline,electors_voting,1,0,0,1,3,,0.000,0.000\n"
+            "feline|horse,electors_voting,1,2,5,6,2,0.400,1.000,0.333\n"
+            "all,electors_voting,2,2,5,7,5,0.400,0.400,0.286\n");
+}
+
+TEST(TablesTest, MethodTable) {
+  EXPECT_EQ(method_table_markdown(make_pairs(), kMethods),
+            "| method | pairs | correct | judged | returned | ground truth | precision | recall | "
+            "strict precision |\n"
+            "| --- | --- | --- | --- | --- | --- | --- | --- | --- |\n"
+            "| electors_voting | 2 | 2 | 5 | 7 | 5 | 0.400 | 0.400 | 0.286 |\n"
+            "| best_elector | 1 | 1 | 2 | 2 | 4 | 0.500 | 0.250 | 0.500 |\n");
+  EXPECT_EQ(method_table_csv(make_pairs(), {"assignment"}),
+            "method,pairs,correct,judged,returned,ground_truth,precision,recall,strict_precision\n"
+            "assignment,0,0,0,0,0,,,\n");
+  EXPECT_THROW((void)method_table_markdown(make_pairs(), {"m", "m"}), std::invalid_argument);
+}
+
+TEST(TablesTest, LevelTableSortsLevels) {
+  const std::vector<LevelStats> levels = {{5, 100, 40, 30}, {4, 10, 30, 7}, {6, 0, 0, 0}};
+  EXPECT_EQ(level_table_markdown(levels),
+            "| level | tree nodes | pairs in sets | correct pairs in sets | correct share |\n"
+            "| --- | --- | --- | --- | --- |\n"
+            "| 4 | 10 | 30 | 7 | 0.233 |\n"
+            "| 5 | 100 | 40 | 30 | 0.750 |\n"
+            "| 6 | 0 | 0 | 0 | - |\n");
+  EXPECT_EQ(level_table_csv(levels),
+            "level,tree_nodes,pairs_in_sets,correct_pairs_in_sets,correct_share\n"
+            "4,10,30,7,0.233\n"
+            "5,100,40,30,0.750\n"
+            "6,0,0,0,\n");
+  EXPECT_THROW((void)level_table_csv({{4, 1, 1, 1}, {4, 2, 2, 2}}), std::invalid_argument);
+}
+
+TEST(TablesTest, PoolCounts) {
+  const PooledCounts pooled = pool_counts(make_pairs(), "electors_voting");
+  EXPECT_EQ(pooled.pairs, 2);
+  EXPECT_EQ(pooled.counts, (MatchCounts{2, 5, 7, 5}));
+}
+
+}  // namespace
+}  // namespace evbatch::eval

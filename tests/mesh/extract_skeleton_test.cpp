@@ -1,0 +1,207 @@
+#include "evbatch/mesh/extract_skeleton.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <iostream>
+
+#include "evbatch/core/simplify_skeleton.h"
+#include "evbatch/mesh/read_mesh.h"
+#include "evbatch/mesh/repair_mesh.h"
+#include "mesh_test_support.h"
+
+namespace evbatch::mesh {
+namespace {
+
+using testing::append;
+using testing::ellipsoid;
+using testing::TempDir;
+using testing::tetrahedron;
+
+// Every input vertex appears in exactly one node's list.
+void expect_vertex_partition(const SkeletonGraph& graph, int input_vertices) {
+  std::vector<int> seen(input_vertices, 0);
+  ASSERT_EQ(graph.node_vertices.size(), graph.nodes.size());
+  for (const auto& list : graph.node_vertices) {
+    EXPECT_TRUE(std::is_sorted(list.begin(), list.end()));
+    for (int v : list) {
+      ASSERT_GE(v, 0);
+      ASSERT_LT(v, input_vertices);
+      ++seen[v];
+    }
+  }
+  for (int v = 0; v < input_vertices; ++v) EXPECT_EQ(seen[v], 1) << "input vertex " << v;
+}
+
+TEST(RepairMesh, CleanMeshPassesThroughUnchanged) {
+  const TriangleMesh mesh = ellipsoid(3, 1, 1, 12, 16);
+  const RepairResult repaired = repair_mesh(mesh, check_mesh(mesh));
+  EXPECT_FALSE(repaired.wrapped);
+  EXPECT_EQ(repaired.mesh.vertices, mesh.vertices);
+  EXPECT_EQ(repaired.mesh.triangles, mesh.triangles);
+}
+
+TEST(RepairMesh, AlwaysWrapGivesClosedManifold) {
+  const TriangleMesh mesh = ellipsoid(3, 1, 1, 12, 16);
+  RepairOptions options;
+  options.always_wrap = true;
+  const RepairResult repaired = repair_mesh(mesh, check_mesh(mesh), options);
+  EXPECT_TRUE(repaired.wrapped);
+  EXPECT_NEAR(repaired.alpha, check_mesh(mesh).bbox_diagonal / options.alpha_relative, 1e-12);
+  EXPECT_TRUE(check_mesh(repaired.mesh).closed_manifold_single_component());
+}
+
+TEST(RepairMesh, RejectsOutOfRangeIndex) {
+  TriangleMesh mesh = tetrahedron();
+  mesh.triangles.push_back({0, 1, 42});
+  EXPECT_THROW((void)repair_mesh(mesh, check_mesh(mesh)), MeshError);
+}
+
+// Broken versions of an elongated ellipsoid: each is wrapped and still gives a skeleton.
+struct BrokenCase {
+  const char* name;
+  TriangleMesh mesh;
+};
+
+std::vector<BrokenCase> broken_cases() {
+  const TriangleMesh base = ellipsoid(3, 1, 1, 12, 16);
+  std::vector<BrokenCase> cases;
+  {
+    TriangleMesh m = base;
+    m.triangles.pop_back();
+    cases.push_back({"boundary", m});
+  }
+  {
+    TriangleMesh m = base;
+    m.triangles.push_back({m.triangles[5][0], m.triangles[5][0], m.triangles[5][1]});
+    cases.push_back({"degenerate", m});
+  }
+  {
+    TriangleMesh m = base;
+    m.vertices.emplace_back(0, 0, 3);
+    m.triangles.push_back(
+        {m.triangles[20][0], m.triangles[20][1], static_cast<int>(m.vertices.size()) - 1});
+    cases.push_back({"non-manifold edge", m});
+  }
+  {
+    TriangleMesh m = base;
+    TriangleMesh small = tetrahedron(2.95, 0, 0);
+    append(&m, small);
+    // Glue the tetrahedron's first corner onto the ellipsoid's vertex nearest (3, 0, 0).
+    int tip = 0;
+    for (int v = 0; v < static_cast<int>(base.vertices.size()); ++v) {
+      if (base.vertices[v].x() > base.vertices[tip].x()) tip = v;
+    }
+    const int corner = static_cast<int>(base.vertices.size());
+    for (std::size_t t = base.triangles.size(); t < m.triangles.size(); ++t) {
+      for (int& v : m.triangles[t]) {
+        if (v == corner) v = tip;
+      }
+    }
+    cases.push_back({"non-manifold vertex", m});
+  }
+  {
+    TriangleMesh m = base;
+    append(&m, tetrahedron(10, 0, 0));
+    cases.push_back({"two components", m});
+  }
+  return cases;
+}
+
+TEST(ExtractSkeleton, BrokenMeshesAreWrappedAndSkeletonised) {
+  for (const auto& broken : broken_cases()) {
+    SCOPED_TRACE(broken.name);
+    const MeshCheck check = check_mesh(broken.mesh);
+    EXPECT_FALSE(check.closed_manifold_single_component());
+    const SkeletonExtractionResult result = extract_skeleton(broken.mesh, {});
+    EXPECT_TRUE(result.wrapped);
+    EXPECT_FALSE(result.wrap_reason.empty());
+    EXPECT_GT(result.skeleton.node_count(), 0);
+    EXPECT_NO_THROW(result.skeleton.validate());
+    expect_vertex_partition(result.skeleton, static_cast<int>(broken.mesh.vertices.size()));
+  }
+}
+
+TEST(ExtractSkeleton, EllipsoidGivesAPathAlongTheLongAxis) {
+  const TriangleMesh mesh = ellipsoid(3, 1, 1, 24, 32);
+  const SkeletonExtractionResult result = extract_skeleton(mesh, {});
+  EXPECT_FALSE(result.wrapped);
+  EXPECT_EQ(result.skeletonised_vertices, static_cast<int>(mesh.vertices.size()));
+  ASSERT_GT(result.skeleton.node_count(), 2);
+  expect_vertex_partition(result.skeleton, static_cast<int>(mesh.vertices.size()));
+  int components = 0;
+  (void)connected_components(result.skeleton, &components);
+  EXPECT_EQ(components, 1);
+  double min_x = 1e9, max_x = -1e9;
+  for (const auto& node : result.skeleton.nodes) {
+    // Medial: close to the x axis, inside the body, radius = distance to the surface.
+    EXPECT_LT(std::abs(node.position.y()), 0.3);
+    EXPECT_LT(std::abs(node.position.z()), 0.3);
+    EXPECT_GT(node.radius, 0.0);
+    EXPECT_LE(node.radius, 1.0 + 1e-6);
+    min_x = std::min(min_x, node.position.x());
+    max_x = std::max(max_x, node.position.x());
+  }
+  EXPECT_GT(max_x - min_x, 3.0);  // spans much of the 6-long axis
+  const auto simplified = simplify_skeleton(result.skeleton);
+  EXPECT_EQ(simplified.junctions_after, 0);
+  EXPECT_EQ(simplified.terminals_after, 2);
+}
+
+TEST(ExtractSkeleton, RepeatedInProcessExtraction) {
+  // CGAL 5.5 orders MCF edge collapses by heap address, so a second run in the same process may
+  // differ; the lead isolates extractions in child processes. This records what happens here.
+  const TriangleMesh mesh = ellipsoid(3, 1, 1, 16, 24);
+  const auto first = extract_skeleton(mesh, {});
+  const auto second = extract_skeleton(mesh, {});
+  bool same = first.skeleton.node_count() == second.skeleton.node_count() &&
+              first.skeleton.edges == second.skeleton.edges &&
+              first.skeleton.node_vertices == second.skeleton.node_vertices;
+  for (int i = 0; same && i < first.skeleton.node_count(); ++i) {
+    same = first.skeleton.nodes[i].position == second.skeleton.nodes[i].position;
+  }
+  RecordProperty("in_process_repeat_identical", same ? "yes" : "no");
+  std::cout << "in-process repeat identical: " << (same ? "yes" : "no") << "\n";
+  // Whatever the ordering, both are valid skeletons of the same shape.
+  expect_vertex_partition(first.skeleton, static_cast<int>(mesh.vertices.size()));
+  expect_vertex_partition(second.skeleton, static_cast<int>(mesh.vertices.size()));
+}
+
+TEST(ExtractSkeleton, RealSmalMesh) {
+  const std::string dir = std::string(EVBATCH_SHARED_DIR) + "/datasets/smal_r/meshes";
+  if (!std::filesystem::exists(dir + "/dog2.off")) GTEST_SKIP() << "SMAL data absent: " << dir;
+  const TriangleMesh mesh = read_mesh(dir + "/dog2.off");
+  const auto result = extract_skeleton(mesh, {});
+  EXPECT_GT(result.skeleton.node_count(), 50);
+  expect_vertex_partition(result.skeleton, static_cast<int>(mesh.vertices.size()));
+  for (const auto& node : result.skeleton.nodes) {
+    EXPECT_LT(node.radius, 0.5 * result.input_check.bbox_diagonal);
+  }
+  const auto simplified = simplify_skeleton(result.skeleton);
+  // Measured over all 32 SMAL_r models: 2-4 junctions and 6-10 terminals after simplification.
+  EXPECT_GE(simplified.junctions_after, 2);
+  EXPECT_LE(simplified.junctions_after, 5);
+  EXPECT_GE(simplified.terminals_after, 6);
+  EXPECT_LE(simplified.terminals_after, 11);
+  expect_vertex_partition(simplified.skeleton, static_cast<int>(mesh.vertices.size()));
+}
+
+TEST(ExtractSkeleton, DebianCowIfPresent) {
+  const std::string tarball = "/usr/share/doc/libcgal-dev/data.tar.gz";
+  if (!std::filesystem::exists(tarball)) GTEST_SKIP() << "absent: " << tarball;
+  TempDir dir;
+  const std::string command =
+      "tar -xzf " + tarball + " -C " + dir.path() + " data/meshes/cow.off 2>/dev/null";
+  if (std::system(command.c_str()) != 0) GTEST_SKIP() << "could not extract cow.off";
+  const TriangleMesh mesh = read_mesh(dir.path() + "/data/meshes/cow.off");
+  const auto result = extract_skeleton(mesh, {});
+  EXPECT_GT(result.skeleton.node_count(), 20);
+  expect_vertex_partition(result.skeleton, static_cast<int>(mesh.vertices.size()));
+  const auto simplified = simplify_skeleton(result.skeleton);
+  EXPECT_GE(simplified.terminals_after, 6);  // 4 legs, head, tail at least
+  EXPECT_GE(simplified.junctions_after, 2);
+}
+
+}  // namespace
+}  // namespace evbatch::mesh

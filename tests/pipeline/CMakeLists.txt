@@ -1,0 +1,14 @@
+# Pipeline I/O suites: content hashes, the skeleton cache, skeleton serialisation.
+if(NOT TARGET evbatch_pipeline_io)
+  include(${PROJECT_SOURCE_DIR}/pipeline/cache.cmake)
+endif()
+
+evbatch_add_test(pipeline_content_hash_test
+  SOURCES content_hash_test.cpp
+  LIBS evbatch::pipeline_io PkgConfig::XXHASH)
+evbatch_add_test(pipeline_skeleton_cache_test
+  SOURCES skeleton_cache_test.cpp
+  LIBS evbatch::pipeline_io)
+evbatch_add_test(pipeline_skeleton_io_test
+  SOURCES skeleton_io_test.cpp
+  LIBS evbatch::pipeline_io)
