@@ -215,8 +215,9 @@ class DepthFirstSearch {
     if (level >= options_.elector_min_level) {
       ++result_.electors;
       if (mode_ == Mode::kVote) {
+        const std::int64_t weight = vote_weight(level);
         for (int i = 0; i < level; ++i) {
-          ++result_.votes[static_cast<std::size_t>(path_[i].p) * Q_.size() + path_[i].q];
+          result_.votes[static_cast<std::size_t>(path_[i].p) * Q_.size() + path_[i].q] += weight;
         }
       } else {
         std::int64_t score = 0;
@@ -318,8 +319,14 @@ class DepthFirstSearch {
     }
   }
 
+  std::int64_t vote_weight(int level) const {
+    std::int64_t weight = 1;
+    for (int i = 0; i < options_.vote_level_power; ++i) weight *= level;
+    return weight;
+  }
+
   double distortion(int depth, FeaturePair candidate) {
-    const int d = options_.t4_pair_count;
+    const int d = options_.t4_all_pairs ? depth : options_.t4_pair_count;
     Eigen::Matrix3Xd from(3, d), to(3, d);
     for (int i = 0; i < d; ++i) {
       const FeaturePair earlier = path_[depth - d + i];

@@ -45,8 +45,10 @@ ElectorsSearchResult search_electors_breadth_first(const FeatureGraph& P, const 
     }
     if (level >= options.elector_min_level) {
       ++result.electors;
+      std::int64_t weight = 1;
+      for (int i = 0; i < options.vote_level_power; ++i) weight *= level;
       for (const FeaturePair& pair : set) {
-        ++result.votes[static_cast<std::size_t>(pair.p) * Q.size() + pair.q];
+        result.votes[static_cast<std::size_t>(pair.p) * Q.size() + pair.q] += weight;
       }
     }
   };
@@ -93,7 +95,9 @@ ElectorsSearchResult search_electors_breadth_first(const FeatureGraph& P, const 
           continue;
         }
         if (options.enable_t4 && level >= options.t4_from_level) {
-          const double rd = rotation_distortion(P, Q, node.set, candidate, options.t4_pair_count,
+          const int d = options.t4_all_pairs ? static_cast<int>(node.set.size())
+                                             : options.t4_pair_count;
+          const double rd = rotation_distortion(P, Q, node.set, candidate, d,
                                                 options.t4_degenerate_tolerance);
           if (!(rd <= options.epsilon_rd)) {
             ++stats.rejected_t4;

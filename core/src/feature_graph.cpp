@@ -60,7 +60,11 @@ FeatureGraphResult build_feature_graph(const SkeletonGraph& skeleton,
   }
 
   start = std::chrono::steady_clock::now();
-  if (options.embed_all_skeletal_nodes) {
+  if (!options.pose_normalise) {
+    g.embedded = g.position.colwise() - g.position.rowwise().mean();
+    g.embedded /= descriptors.max_feature_geodesic;
+    result.mds.converged = true;
+  } else if (options.embed_all_skeletal_nodes) {
     const int n = skeleton.node_count();
     Eigen::Matrix3Xd initial(3, n);
     for (int v = 0; v < n; ++v) initial.col(v) = skeleton.nodes[v].position;

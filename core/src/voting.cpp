@@ -4,6 +4,8 @@
 #include <chrono>
 #include <stdexcept>
 
+#include "evbatch/core/assignment_baseline.h"
+
 namespace evbatch {
 
 VotingResult select_by_votes(const FeatureGraph& P, const FeatureGraph& Q,
@@ -39,6 +41,35 @@ VotingResult select_by_votes(const FeatureGraph& P, const FeatureGraph& Q,
   std::vector<char> used_p(np, 0), used_q(nq, 0), taken(candidates.size(), 0);
   std::vector<FeaturePair> chosen;
   const int limit = std::min(np, nq);
+  if (options.selection == SelectionRule::kAssignment && !candidates.empty()) {
+    // Maximise total votes over 1-1 assignments; unvoted pairs cost more than any voted one.
+    const bool transpose = np > nq;
+    const int rows = transpose ? nq : np, cols = transpose ? np : nq;
+    const double unvoted = static_cast<double>(candidates.front().votes) + 1.0;
+    std::vector<std::vector<double>> cost(rows, std::vector<double>(cols, unvoted));
+    for (const Candidate& c : candidates) {
+      (transpose ? cost[c.q][c.p] : cost[c.p][c.q]) = -static_cast<double>(c.votes);
+    }
+    const std::vector<int> column = hungarian_assignment(cost);
+    std::vector<char> assigned(static_cast<std::size_t>(np) * nq, 0);
+    for (int r = 0; r < rows; ++r) {
+      const int p = transpose ? column[r] : r, q = transpose ? r : column[r];
+      assigned[static_cast<std::size_t>(p) * nq + q] = 1;
+    }
+    // Keep assigned pairs in vote order while they pass the topology condition.
+    for (std::size_t i = 0; i < candidates.size(); ++i) {
+      const Candidate& c = candidates[i];
+      if (!assigned[static_cast<std::size_t>(c.p) * nq + c.q]) continue;
+      if (options.topology_check && !passes_topology_test(P, Q, chosen, {c.p, c.q})) {
+        ++result.rejected_by_topology;
+        continue;
+      }
+      taken[i] = 1;
+      used_p[c.p] = used_q[c.q] = 1;
+      chosen.push_back({c.p, c.q});
+      result.pairs.push_back({c.p, c.q, c.votes});
+    }
+  }
   // Each round takes the highest-voted pair that satisfies both conditions; a pair rejected by
   // the topology condition is reconsidered in later rounds, since the chosen set has grown.
   while (static_cast<int>(chosen.size()) < limit) {

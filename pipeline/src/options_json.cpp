@@ -54,6 +54,7 @@ void describe(V& v, FeatureGraphOptions& o) {
   v.object("descriptors", o.descriptors);
   v.object("mds", o.mds);
   v("embed_all_skeletal_nodes", o.embed_all_skeletal_nodes);
+  v("pose_normalise", o.pose_normalise);
 }
 template <class V>
 void describe(V& v, SkeletonStageOptions& o) {
@@ -81,9 +82,12 @@ void describe(V& v, ElectorsSearchOptions& o) {
   v("max_electors", o.max_electors);
   v("max_tree_nodes", o.max_tree_nodes);
   v("time_limit_seconds", o.time_limit_seconds);
+  v("t4_all_pairs", o.t4_all_pairs);
+  v("vote_level_power", o.vote_level_power);
 }
 template <class V>
 void describe(V& v, VotingOptions& o) {
+  v("selection", o.selection);
   v("topology_check", o.topology_check);
   v("min_votes", o.min_votes);
 }
@@ -101,6 +105,7 @@ void describe(V& v, MatchingOptions& o) {
   v.object("assignment", o.assignment);
   v("run_best_elector", o.run_best_elector);
   v("run_assignment", o.run_assignment);
+  v("symmetric", o.symmetric);
 }
 template <class V>
 void describe(V& v, EvalStageOptions& o) {
@@ -120,7 +125,12 @@ class Reader {
     seen_.insert(name);
     if (it == object_.end()) return;
     const std::string path = path_ + "/" + name;
-    if constexpr (std::is_same_v<T, bool>) {
+    if constexpr (std::is_same_v<T, SelectionRule>) {
+      if (!it->is_string() || (*it != "greedy" && *it != "assignment")) {
+        fail(path, "expected \"greedy\" or \"assignment\"");
+      }
+      value = *it == "greedy" ? SelectionRule::kGreedy : SelectionRule::kAssignment;
+    } else if constexpr (std::is_same_v<T, bool>) {
       if (!it->is_boolean()) fail(path, "expected true or false");
       value = it->get<bool>();
     } else if constexpr (std::is_integral_v<T>) {
@@ -167,7 +177,11 @@ class Writer {
  public:
   template <class T>
   void operator()(const char* name, T& value) {
-    out[name] = value;
+    if constexpr (std::is_same_v<T, SelectionRule>) {
+      out[name] = value == SelectionRule::kGreedy ? "greedy" : "assignment";
+    } else {
+      out[name] = value;
+    }
   }
   template <class T>
   void object(const char* name, T& value) {

@@ -119,7 +119,9 @@ TEST(ElectorsSearch, DepthFirstEqualsBreadthFirstOnManyConfigurations) {
   const std::vector<std::uint8_t> mask = name_mask(a, b);
   const FeatureGraph t1 = build_feature_graph(testing::make_random_tree(4, 11)).graph;
   const FeatureGraph t2 = build_feature_graph(testing::make_random_tree(5, 12, 1)).graph;
-  std::vector<ElectorsSearchOptions> configurations(7);
+  std::vector<ElectorsSearchOptions> configurations(9);
+  configurations[7].t4_all_pairs = true;
+  configurations[8].vote_level_power = 2;
   configurations[1].enable_t3 = false;
   configurations[2].enable_t4 = false;
   configurations[3].allow_mixed_pairs = true;
@@ -149,6 +151,41 @@ TEST(ElectorsSearch, CorrectShareGrowsWithLevelOnTheBentCopy) {
   };
   ASSERT_GT(r.levels[5].tree_nodes, 0);
   EXPECT_GT(share(6), share(2));
+}
+
+TEST(ElectorsSearch, SymmetricMatchingAddsTheReverseSearchVotesTransposed) {
+  const FeatureGraph t1 = build_feature_graph(testing::make_random_tree(4, 21)).graph;
+  const FeatureGraph t2 = build_feature_graph(testing::make_random_tree(5, 22)).graph;
+  MatchingOptions options;
+  options.symmetric = true;
+  const MatchResult both = match_feature_graphs(t1, t2, options);
+  const ElectorsSearchResult forward = search_electors(t1, t2);
+  const ElectorsSearchResult reverse = search_electors(t2, t1);
+  EXPECT_EQ(both.search.electors, forward.electors + reverse.electors);
+  for (int p = 0; p < t1.size(); ++p)
+    for (int q = 0; q < t2.size(); ++q)
+      EXPECT_EQ(both.search.votes[p * t2.size() + q],
+                forward.votes[p * t2.size() + q] + reverse.votes[q * t1.size() + p]);
+}
+
+TEST(ElectorsSearch, LevelWeightedVotesCountEachElectorLevelTimes) {
+  const FeatureGraph t1 = build_feature_graph(testing::make_random_tree(4, 21)).graph;
+  const FeatureGraph t2 = build_feature_graph(testing::make_random_tree(5, 22)).graph;
+  ElectorsSearchOptions weighted;
+  weighted.vote_level_power = 1;
+  const ElectorsSearchResult plain = search_electors(t1, t2);
+  const ElectorsSearchResult r = search_electors(t1, t2, weighted);
+  // Sum of votes: plain = sum over electors of L; weighted = sum of L^2. Both from the levels.
+  std::int64_t plain_sum = 0, weighted_sum = 0, expected_plain = 0, expected_weighted = 0;
+  for (std::int64_t v : plain.votes) plain_sum += v;
+  for (std::int64_t v : r.votes) weighted_sum += v;
+  for (const LevelStatistics& s : plain.levels) {
+    if (s.level < 4) continue;
+    expected_plain += s.tree_nodes * s.level;
+    expected_weighted += s.tree_nodes * s.level * s.level;
+  }
+  EXPECT_EQ(plain_sum, expected_plain);
+  EXPECT_EQ(weighted_sum, expected_weighted);
 }
 
 TEST(ElectorsSearch, RepeatedRunsAreIdentical) {

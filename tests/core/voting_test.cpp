@@ -83,5 +83,28 @@ TEST(Voting, PairsWithoutVotesAreNeverReturnedAndTiesAreDeterministic) {
   EXPECT_EQ(r.pairs[1].q, 3);
 }
 
+TEST(Voting, AssignmentSelectionMaximisesTotalVotes) {
+  const FeatureGraph g = two_junction_graph();
+  // Greedy takes 2-3 (6) first and must then pair 3-2 (1): 7 in total for the terminals.
+  // The assignment rule takes 2-2 (5) and 3-3 (5): 10.
+  const auto votes = table({9, 0, 0, 0,  //
+                            0, 9, 0, 0,  //
+                            0, 0, 5, 6,  //
+                            0, 0, 1, 5});
+  VotingOptions greedy, assignment;
+  greedy.topology_check = assignment.topology_check = false;
+  assignment.selection = SelectionRule::kAssignment;
+  const VotingResult g1 = select_by_votes(g, g, votes, greedy);
+  const VotingResult a1 = select_by_votes(g, g, votes, assignment);
+  auto total = [](const VotingResult& r) {
+    std::int64_t sum = 0;
+    for (const MatchedPair& m : r.pairs) sum += m.votes;
+    return sum;
+  };
+  EXPECT_EQ(total(g1), 9 + 9 + 6 + 1);
+  EXPECT_EQ(total(a1), 9 + 9 + 5 + 5);
+  ASSERT_EQ(a1.pairs.size(), 4u);
+}
+
 }  // namespace
 }  // namespace evbatch

@@ -56,6 +56,9 @@ inline void validate_search_inputs(const FeatureGraph& P, const FeatureGraph& Q,
     throw std::invalid_argument("t4_from_level must be >= t4_pair_count + 1");
   }
   if (options.t2_from_level < 2) throw std::invalid_argument("t2_from_level must be >= 2");
+  if (options.vote_level_power < 0 || options.vote_level_power > 4) {
+    throw std::invalid_argument("vote_level_power must be in [0, 4]");
+  }
   if (options.elector_min_level < 1) throw std::invalid_argument("elector_min_level must be >= 1");
   if (!(options.epsilon_c >= 0.0) || !(options.epsilon_rd >= 0.0)) {
     throw std::invalid_argument("epsilon_c and epsilon_rd must be non-negative");

@@ -32,6 +32,12 @@ struct ElectorsSearchOptions {
   // junction-junction (§4.1). Scoring only ever labels same-kind pairs correct.
   bool allow_mixed_pairs = false;
   double t4_degenerate_tolerance = 1e-6;  // relative singular value below which T4 rejects
+  // Fit T4's map A_pq to all earlier pairs of the set (least squares) instead of the last d.
+  // Not the paper's choice (it uses d = 3 for speed); catches switches the last 3 pairs miss.
+  bool t4_all_pairs = false;
+  // An elector at level L casts L^vote_level_power votes per pair. 0 is the paper's equal
+  // weighting (§5); deeper electors hold a larger share of correct pairs (Table 2).
+  int vote_level_power = 0;
   int max_level = 0;                      // deepest level expanded; 0 = no limit
   // Caps: 0 = none. When one is hit the search stops and the result says so (never silently).
   std::int64_t max_electors = 0;

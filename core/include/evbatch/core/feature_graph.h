@@ -34,6 +34,9 @@ struct FeatureGraphOptions {
   // Embed every skeletal node (the paper embeds the skeleton) rather than only the feature nodes.
   // Feature-only embedding is faster on dense skeletons but bends long limbs less faithfully.
   bool embed_all_skeletal_nodes = true;
+  // false: skip MDS and use the original positions (centred, size-normalised) for T4 — an
+  // ablation of the paper's pose normalisation.
+  bool pose_normalise = true;
 };
 
 struct FeatureGraphResult {

@@ -17,6 +17,9 @@ struct MatchingOptions {
   AssignmentBaselineOptions assignment;
   bool run_best_elector = true;  // the elector with the largest summed score (§5)
   bool run_assignment = true;    // Hungarian on descriptor similarity
+  // Also search with the models' roles swapped (Q to P) and add its votes, transposed: T3 and
+  // T4 are not symmetric in the pair order, so each direction finds electors the other misses.
+  bool symmetric = false;
 };
 
 struct MatchResult {

@@ -16,7 +16,14 @@ struct MatchedPair {
   std::int64_t votes = 0;  // s_pq
 };
 
+enum class SelectionRule {
+  kGreedy,      // §5: repeatedly the highest-voted pair that passes 1-1 and topology
+  kAssignment,  // the 1-1 assignment of largest total votes (Hungarian), then the same
+                // topology filter in vote order, then a greedy fill of what is left
+};
+
 struct VotingOptions {
+  SelectionRule selection = SelectionRule::kGreedy;
   // Topology consistency (§5): the closest already-chosen junctions of p and q must be a chosen
   // pair (the T3 rule). Off leaves only the 1-1 condition.
   bool topology_check = true;
