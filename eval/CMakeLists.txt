@@ -9,6 +9,8 @@ add_library(evbatch_eval STATIC
   src/score_pair.cpp
   src/text_format.cpp
   src/tables.cpp
+  src/report.cpp
+  src/report_svg.cpp
 )
 add_library(evbatch::eval ALIAS evbatch_eval)
 target_include_directories(evbatch_eval PUBLIC

@@ -7,6 +7,10 @@ packages=(
   nlohmann-json3-dev libcli11-dev libxxhash-dev libbenchmark-dev libgtest-dev libgmock-dev
   libcgal-demo
 )
+# Test-only: headless Chromium for the report's browser test (scripts/report-screenshots.sh).
+if [[ ${1:-} == --test ]]; then
+  packages+=(chromium fonts-dejavu-core python3)
+fi
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

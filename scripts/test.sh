@@ -4,7 +4,27 @@
 # Debian's libcgal-demo meshes skip with a message when those are absent.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
-bash "$root/scripts/install-deps.sh"
+bash "$root/scripts/install-deps.sh" --test
 BUILD_DIR=${BUILD_DIR:-$root/build-test} bash "$root/scripts/build.sh" -DEVBATCH_BUILD_TESTS=ON
-cd "${BUILD_DIR:-$root/build-test}"
-ctest --output-on-failure --timeout 1200 -j "${JOBS:-2}"
+build_dir=${BUILD_DIR:-$root/build-test}
+(cd "$build_dir" && ctest --output-on-failure --timeout 1200 -j "${JOBS:-2}")
+
+# The benchmark regression checker's own tests (standard-library Python).
+python3 "$root/scripts/tests/test_bench_compare.py"
+
+# The report in a real browser: a small real zoo run, then headless Chromium loads every page,
+# checks for console errors and broken links, and saves screenshots.
+report_run=$(mktemp -d)
+trap 'rm -rf "$report_run"' EXIT
+bash "$root/scripts/fetch-zoo-meshes.sh" "$root/data/zoo" >/dev/null
+cat > "$report_run/zoo-small.json" <<JSON
+{"name": "zoo-small",
+ "models": [
+  {"id": "cow", "mesh": "$root/data/zoo/meshes/cow.off", "landmarks": "$root/configs/zoo/landmarks/cow.landmarks.json", "class": "quadruped"},
+  {"id": "elephant", "mesh": "$root/data/zoo/meshes/elephant.off", "landmarks": "$root/configs/zoo/landmarks/elephant.landmarks.json", "class": "quadruped"},
+  {"id": "triceratops", "mesh": "$root/data/zoo/meshes/triceratops.off", "landmarks": "$root/configs/zoo/landmarks/triceratops.landmarks.json", "class": "quadruped"}],
+ "pairs": "all", "output_dir": "$report_run/out", "cache_dir": "$report_run/cache"}
+JSON
+"$build_dir/pipeline/evbatch" --config "$report_run/zoo-small.json" --quiet
+SCREENSHOT_DIR="$report_run/shots" bash "$root/scripts/report-screenshots.sh" "$report_run/out"
+echo "browser test: passed"

@@ -112,7 +112,7 @@ class DepthFirstSearch {
         const FeaturePair b = order_.pair[s];
         if (a.p == b.p || a.q == b.q) continue;
         set_bit(free_row, s);
-        if (!options_.enable_t2 || passes_path_test(P_, Q_, b, a, options_.epsilon_c)) {
+        if (!options_.enable_t2 || passes_path_test(P_, Q_, b, a, options_.epsilon_c, options_.epsilon_path_radius)) {
           set_bit(t2_row, s);
         }
       }
@@ -172,7 +172,7 @@ class DepthFirstSearch {
         const FeaturePair b = order_.pair[s];
         const Word bit = Word{1} << (s % kWordBits);
         if (b.p == pair.p || b.q == pair.q) child_available[s / kWordBits] &= ~bit;
-        if (options_.enable_t2 && !passes_path_test(P_, Q_, b, pair, options_.epsilon_c)) {
+        if (options_.enable_t2 && !passes_path_test(P_, Q_, b, pair, options_.epsilon_c, options_.epsilon_path_radius)) {
           child_ok[s / kWordBits] &= ~bit;
         }
       }
@@ -282,6 +282,14 @@ class DepthFirstSearch {
     }
     const NearestJunction* near_p = &near_p_[static_cast<std::size_t>(depth) * P_.size()];
     const NearestJunction* near_q = &near_q_[static_cast<std::size_t>(depth) * Q_.size()];
+    // T4's moments depend on the path only: the last d pairs (or all), summed in path order.
+    RotationMoments moments;
+    if (use_t4) {
+      const int d = options_.t4_all_pairs ? depth : options_.t4_pair_count;
+      for (int i = depth - d; i < depth; ++i) {
+        moments.add(P_.embedded.col(path_[i].p), Q_.embedded.col(path_[i].q));
+      }
+    }
     const int end_word = (rank_end + kWordBits - 1) / kWordBits;
     for (int w = first_rank / kWordBits; w < end_word; ++w) {
       Word bits = available[w] & t1[w];
@@ -301,11 +309,13 @@ class DepthFirstSearch {
           }
         }
         if (use_t4) {
-          const double rd = distortion(depth, candidate);
-          if (!(rd <= options_.epsilon_rd)) {
+          const RotationTest t4 = test_rotation_distortion(
+              moments, P_.embedded.col(candidate.p), Q_.embedded.col(candidate.q),
+              options_.epsilon_rd, options_.t4_degenerate_tolerance);
+          if (t4.verdict != RotationVerdict::kPass) {
             if (mode_ == Mode::kVote) {
               ++result_.levels[level - 1].rejected_t4;
-              if (std::isinf(rd)) ++result_.levels[level - 1].t4_degenerate;
+              if (t4.verdict == RotationVerdict::kDegenerate) ++result_.levels[level - 1].t4_degenerate;
             }
             continue;
           }
@@ -323,19 +333,6 @@ class DepthFirstSearch {
     std::int64_t weight = 1;
     for (int i = 0; i < options_.vote_level_power; ++i) weight *= level;
     return weight;
-  }
-
-  double distortion(int depth, FeaturePair candidate) {
-    const int d = options_.t4_all_pairs ? depth : options_.t4_pair_count;
-    Eigen::Matrix3Xd from(3, d), to(3, d);
-    for (int i = 0; i < d; ++i) {
-      const FeaturePair earlier = path_[depth - d + i];
-      from.col(i) = P_.embedded.col(earlier.p) - P_.embedded.col(candidate.p);
-      to.col(i) = Q_.embedded.col(earlier.q) - Q_.embedded.col(candidate.q);
-    }
-    const double tolerance = options_.t4_degenerate_tolerance;
-    return std::max(one_sided_rotation_distortion(from, to, tolerance),
-                    one_sided_rotation_distortion(to, from, tolerance));
   }
 
   const FeatureGraph& P_;

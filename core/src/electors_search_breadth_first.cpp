@@ -83,7 +83,7 @@ ElectorsSearchResult search_electors_breadth_first(const FeatureGraph& P, const 
         if (options.enable_t2 && level >= options.t2_from_level) {
           bool ok = true;
           for (const FeaturePair& pair : node.set) {
-            ok = ok && passes_path_test(P, Q, candidate, pair, options.epsilon_c);
+            ok = ok && passes_path_test(P, Q, candidate, pair, options.epsilon_c, options.epsilon_path_radius);
           }
           if (!ok) {
             ++stats.rejected_t2;
@@ -97,11 +97,16 @@ ElectorsSearchResult search_electors_breadth_first(const FeatureGraph& P, const 
         if (options.enable_t4 && level >= options.t4_from_level) {
           const int d = options.t4_all_pairs ? static_cast<int>(node.set.size())
                                              : options.t4_pair_count;
-          const double rd = rotation_distortion(P, Q, node.set, candidate, d,
-                                                options.t4_degenerate_tolerance);
-          if (!(rd <= options.epsilon_rd)) {
+          RotationMoments moments;
+          for (std::size_t i = node.set.size() - d; i < node.set.size(); ++i) {
+            moments.add(P.embedded.col(node.set[i].p), Q.embedded.col(node.set[i].q));
+          }
+          const RotationTest t4 = test_rotation_distortion(
+              moments, P.embedded.col(candidate.p), Q.embedded.col(candidate.q),
+              options.epsilon_rd, options.t4_degenerate_tolerance);
+          if (t4.verdict != RotationVerdict::kPass) {
             ++stats.rejected_t4;
-            if (std::isinf(rd)) ++stats.t4_degenerate;
+            if (t4.verdict == RotationVerdict::kDegenerate) ++stats.t4_degenerate;
             continue;
           }
         }

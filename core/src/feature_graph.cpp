@@ -11,6 +11,16 @@ namespace {
 double seconds_since(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
+// target <- w target + (1 - w) |x_i - x_j| (see FeatureGraphOptions::geodesic_weight).
+void blend_with_euclidean(Eigen::MatrixXd& target, const Eigen::Matrix3Xd& x, double w) {
+  if (!(w >= 0.0 && w <= 1.0)) throw std::invalid_argument("geodesic_weight must be in [0, 1]");
+  if (w == 1.0) return;
+  for (Eigen::Index i = 0; i < x.cols(); ++i) {
+    for (Eigen::Index j = 0; j < x.cols(); ++j) {
+      target(i, j) = w * target(i, j) + (1.0 - w) * (x.col(i) - x.col(j)).norm();
+    }
+  }
+}
 }  // namespace
 
 void FeatureGraph::validate() const {
@@ -68,7 +78,9 @@ FeatureGraphResult build_feature_graph(const SkeletonGraph& skeleton,
     const int n = skeleton.node_count();
     Eigen::Matrix3Xd initial(3, n);
     for (int v = 0; v < n; ++v) initial.col(v) = skeleton.nodes[v].position;
-    result.mds = mds_embedding(all_pairs_skeletal_geodesics(skeleton), initial, options.mds);
+    Eigen::MatrixXd target = all_pairs_skeletal_geodesics(skeleton);
+    blend_with_euclidean(target, initial, options.geodesic_weight);
+    result.mds = mds_embedding(target, initial, options.mds);
     g.embedded.resize(3, f);
     for (int i = 0; i < f; ++i) g.embedded.col(i) = result.mds.positions.col(g.skeletal_index[i]);
     // Re-centre on the feature nodes so both models' feature sets share an origin convention.
@@ -78,6 +90,7 @@ FeatureGraphResult build_feature_graph(const SkeletonGraph& skeleton,
     for (int i = 0; i < f; ++i) {
       for (int j = 0; j < f; ++j) target(i, j) = descriptors.path_length(i, j);
     }
+    blend_with_euclidean(target, g.position, options.geodesic_weight);
     result.mds = mds_embedding(target, g.position, options.mds);
     g.embedded = result.mds.positions;
   }

@@ -19,11 +19,12 @@ bool passes_centricity_test(const FeatureGraph& P, const FeatureGraph& Q, Featur
 }
 
 bool passes_path_test(const FeatureGraph& P, const FeatureGraph& Q, FeaturePair candidate,
-                      FeaturePair earlier, double epsilon_c) {
+                      FeaturePair earlier, double epsilon_c, double epsilon_radius) {
+  if (epsilon_radius < 0.0) epsilon_radius = epsilon_c;
   return relative_difference(P.path_length(candidate.p, earlier.p),
                              Q.path_length(candidate.q, earlier.q)) <= epsilon_c &&
          relative_difference(P.path_radius(candidate.p, earlier.p),
-                             Q.path_radius(candidate.q, earlier.q)) <= epsilon_c;
+                             Q.path_radius(candidate.q, earlier.q)) <= epsilon_radius;
 }
 
 bool passes_topology_test(const FeatureGraph& P, const FeatureGraph& Q,
@@ -44,22 +45,34 @@ bool passes_topology_test(const FeatureGraph& P, const FeatureGraph& Q,
   return nearest_p < 0 || nearest_q < 0 || nearest_p == nearest_q;
 }
 
-double one_sided_rotation_distortion(const Eigen::Matrix3Xd& from, const Eigen::Matrix3Xd& to,
-                                     double degenerate_tolerance) {
-  if (from.cols() != to.cols() || from.cols() < 3) {
-    throw std::invalid_argument("rotation distortion needs at least 3 vectors on each side");
-  }
-  const Eigen::Matrix3d gram = from * from.transpose();
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> gram_eigen;
-  gram_eigen.computeDirect(gram, Eigen::EigenvaluesOnly);
-  const Eigen::Vector3d gram_values = gram_eigen.eigenvalues();  // ascending
-  if (!(gram_values(2) > 0.0) ||
-      gram_values(0) <= degenerate_tolerance * degenerate_tolerance * gram_values(2)) {
-    return std::numeric_limits<double>::infinity();
-  }
-  // Least-squares map A with A * from ~= to: A = to from^T (from from^T)^-1 (exact for d = 3).
-  const Eigen::Matrix3d a = (to * from.transpose()) * gram.inverse();
-  const double sign = a.determinant() < 0.0 ? -1.0 : 1.0;
+void RotationMoments::add(const Eigen::Vector3d& p_position, const Eigen::Vector3d& q_position) {
+  ++count;
+  pp.noalias() += p_position * p_position.transpose();
+  qq.noalias() += q_position * q_position.transpose();
+  qp.noalias() += q_position * p_position.transpose();
+  p += p_position;
+  q += q_position;
+}
+
+namespace {
+
+constexpr double kSqrt3 = 1.7320508075688772;
+
+bool is_degenerate(const Eigen::Matrix3d& gram, double tolerance) {
+  const double third = gram.trace() / 3.0;
+  return !(third > 0.0) || !(gram.determinant() > tolerance * tolerance * third * third * third);
+}
+
+// One direction: A = cross * gram^-1 maps the `from` vectors to the `to` vectors. Returns the
+// exact RD, or a lower bound above epsilon when a bound already rejects.
+double one_direction(const Eigen::Matrix3d& cross, const Eigen::Matrix3d& gram, double epsilon) {
+  const Eigen::Matrix3d a = cross * gram.inverse();
+  const double det = a.determinant();
+  const double norm = a.norm();
+  if (det < 0.0 && epsilon < kSqrt3) return kSqrt3;  // a reflection: sum (sigma + 1)^2 >= 3
+  const double bound = std::abs(norm - kSqrt3);      // ||A - R|| >= | ||A|| - ||R|| |
+  if (bound > epsilon) return bound;
+  const double sign = det < 0.0 ? -1.0 : 1.0;
   // ||A - s U V^T||_F = ||Sigma - s I||_F: only the singular values and det's sign are needed.
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> ata;
   ata.computeDirect(a.transpose() * a, Eigen::EigenvaluesOnly);
@@ -71,20 +84,57 @@ double one_sided_rotation_distortion(const Eigen::Matrix3Xd& from, const Eigen::
   return std::sqrt(sum);
 }
 
+}  // namespace
+
+RotationTest test_rotation_distortion(const RotationMoments& m, const Eigen::Vector3d& cp,
+                                      const Eigen::Vector3d& cq, double epsilon_rd,
+                                      double degenerate_tolerance) {
+  const double n = m.count;
+  // sum (p_i - c_p)(p_i - c_p)^T and the like, expanded.
+  const Eigen::Matrix3d gram_p = m.pp - cp * m.p.transpose() - m.p * cp.transpose() + n * cp * cp.transpose();
+  const Eigen::Matrix3d gram_q = m.qq - cq * m.q.transpose() - m.q * cq.transpose() + n * cq * cq.transpose();
+  const Eigen::Matrix3d cross = m.qp - cq * m.p.transpose() - m.q * cp.transpose() + n * cq * cp.transpose();
+  RotationTest result;
+  if (is_degenerate(gram_p, degenerate_tolerance) || is_degenerate(gram_q, degenerate_tolerance)) {
+    result.verdict = RotationVerdict::kDegenerate;
+    result.distortion = std::numeric_limits<double>::infinity();
+    return result;
+  }
+  const double forward = one_direction(cross, gram_p, epsilon_rd);
+  result.distortion = forward;
+  if (!(forward <= epsilon_rd)) {
+    result.verdict = RotationVerdict::kDistorted;
+    return result;
+  }
+  const double backward = one_direction(cross.transpose(), gram_q, epsilon_rd);
+  result.distortion = std::max(forward, backward);
+  result.verdict = result.distortion <= epsilon_rd ? RotationVerdict::kPass : RotationVerdict::kDistorted;
+  return result;
+}
+
+double one_sided_rotation_distortion(const Eigen::Matrix3Xd& from, const Eigen::Matrix3Xd& to,
+                                     double degenerate_tolerance) {
+  if (from.cols() != to.cols() || from.cols() < 3) {
+    throw std::invalid_argument("rotation distortion needs at least 3 vectors on each side");
+  }
+  const Eigen::Matrix3d gram = from * from.transpose();
+  if (is_degenerate(gram, degenerate_tolerance)) return std::numeric_limits<double>::infinity();
+  return one_direction(to * from.transpose(), gram, std::numeric_limits<double>::infinity());
+}
+
 double rotation_distortion(const FeatureGraph& P, const FeatureGraph& Q,
                            const std::vector<FeaturePair>& set, FeaturePair candidate, int d,
                            double degenerate_tolerance) {
   if (d < 3 || static_cast<int>(set.size()) < d) {
     throw std::invalid_argument("rotation distortion needs d >= 3 earlier pairs");
   }
-  Eigen::Matrix3Xd from(3, d), to(3, d);
-  const int first = static_cast<int>(set.size()) - d;
-  for (int i = 0; i < d; ++i) {
-    from.col(i) = P.embedded.col(set[first + i].p) - P.embedded.col(candidate.p);
-    to.col(i) = Q.embedded.col(set[first + i].q) - Q.embedded.col(candidate.q);
+  RotationMoments moments;
+  for (std::size_t i = set.size() - d; i < set.size(); ++i) {
+    moments.add(P.embedded.col(set[i].p), Q.embedded.col(set[i].q));
   }
-  return std::max(one_sided_rotation_distortion(from, to, degenerate_tolerance),
-                  one_sided_rotation_distortion(to, from, degenerate_tolerance));
+  return test_rotation_distortion(moments, P.embedded.col(candidate.p), Q.embedded.col(candidate.q),
+                                  std::numeric_limits<double>::infinity(), degenerate_tolerance)
+      .distortion;
 }
 
 }  // namespace evbatch

@@ -5,13 +5,16 @@
 #include <tbb/info.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <map>
 #include <mutex>
 
+#include "evbatch/eval/report.h"
 #include "evbatch/eval/tables.h"
+#include "evbatch/mesh/read_mesh.h"
 #include "evbatch/pipeline/file_util.h"
 #include "evbatch/pipeline/model_stage.h"
 #include "evbatch/pipeline/pair_stage.h"
@@ -150,6 +153,16 @@ RunReport run_batch(const RunConfig& config, const RunOptions& options) {
   fs::remove(summary_path);
   if (!options.resume) {
     for (const char* sub : {"pairs", "tables", "skeletons"}) fs::remove_all(out_dir / sub);
+  } else {
+    // A killed run can leave write_file_atomic's temporaries ("<file>.tmp.<pid>.<n>") behind.
+    std::vector<fs::path> stale;
+    for (const auto& entry : fs::recursive_directory_iterator(out_dir)) {
+      if (entry.is_regular_file() &&
+          entry.path().filename().string().find(".tmp.") != std::string::npos) {
+        stale.push_back(entry.path());
+      }
+    }
+    for (const fs::path& path : stale) fs::remove(path);
   }
   fs::create_directories(out_dir / "pairs");
   fs::create_directories(out_dir / "skeletons");
@@ -215,7 +228,14 @@ RunReport run_batch(const RunConfig& config, const RunOptions& options) {
       if (model_done[pairs[k].first] && model_done[pairs[k].second]) std::get<0>(ports).try_put(k);
     }
   });
+  std::atomic<bool> pairs_started{false};
+  std::chrono::steady_clock::time_point first_pair_start, last_pair_end;
+  std::mutex pair_clock_mutex;
   tbb::flow::function_node<int, PairOutcome> match(graph, unlimited, [&](int k) {
+    {
+      std::lock_guard<std::mutex> lock(pair_clock_mutex);
+      if (!pairs_started.exchange(true)) first_pair_start = std::chrono::steady_clock::now();
+    }
     const PreparedModel& a = models[pairs[k].first];
     const PreparedModel& b = models[pairs[k].second];
     const std::string path = (out_dir / "pairs" / pair_file_name(a.spec.id, b.spec.id)).string();
@@ -231,6 +251,7 @@ RunReport run_batch(const RunConfig& config, const RunOptions& options) {
       graph, [](const PairOutcome& o) { return static_cast<std::size_t>(o.sequence); });
   tbb::flow::function_node<PairOutcome> writer(graph, serial, [&](const PairOutcome& o) {
     ++pairs_done;
+    last_pair_end = std::chrono::steady_clock::now();
     if (!o.ok) {
       failed_pairs.push_back({{"a", o.a}, {"b", o.b}, {"reason", o.error}});
     } else {
@@ -350,11 +371,33 @@ RunReport run_batch(const RunConfig& config, const RunOptions& options) {
   summary["timings_seconds"] = {{"total", seconds_since(run_start)},
                                 {"extraction", extraction_seconds},
                                 {"features", feature_seconds},
-                                {"matching", match_seconds}};
+                                {"matching", match_seconds},
+                                {"pairs_stage_wall",
+                                 pairs_started ? std::chrono::duration<double>(last_pair_end -
+                                                                               first_pair_start)
+                                                     .count()
+                                               : 0.0}};
+  summary["pairs_per_second"] =
+      match_seconds > 0 ? json(report.pairs_matched / std::max(1e-9, summary["timings_seconds"]["pairs_stage_wall"].get<double>()))
+                        : json(nullptr);
   summary["options"] = {{"skeleton", options_to_json(config.skeleton)},
                         {"matching", options_to_json(config.matching)},
                         {"eval", options_to_json(config.eval)}};
   write_file_atomic(summary_path.string(), summary.dump(2) + "\n");
+
+  // The HTML report reads the files written above; a report problem does not fail the run.
+  std::map<std::string, std::string> mesh_paths;
+  for (const ModelSpec& m : config.models) mesh_paths[m.id] = m.mesh;
+  try {
+    const eval::ReportResult html = eval::write_html_report(
+        config.output_dir, [&](const std::string& id) -> std::optional<eval::ReportMesh> {
+          mesh::TriangleMesh mesh = mesh::read_mesh(mesh_paths.at(id));
+          return eval::ReportMesh{std::move(mesh.vertices), std::move(mesh.triangles)};
+        });
+    progress.log("report: " + html.index_path);
+  } catch (const std::exception& e) {
+    progress.error(std::string("report: ") + e.what());
+  }
 
   auto show = [](std::optional<double> v) {
     char buffer[32];

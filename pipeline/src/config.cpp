@@ -117,6 +117,11 @@ RunConfig parse_config(const json& j, const std::string& source, const std::stri
           m.contains("class") ? require_string(m, "class", source, path) : "default";
       for (const std::string& file : files) {
         const std::string stem = fs::path(file).stem().string();
+        if (!valid_id(stem)) {  // the stem becomes the id, which names output files
+          throw ConfigError(source, path + "/glob",
+                            "'" + file + "' gives the model id '" + stem +
+                                "', which may use only A-Z a-z 0-9 . _ -");
+        }
         config.models.push_back(
             {stem, file, landmarks.empty() ? "" : resolve(base_dir, substitute_stem(landmarks, stem)),
              model_class});

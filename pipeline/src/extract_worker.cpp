@@ -89,18 +89,26 @@ ChildExtraction extract_in_child_process(const std::string& executable, const st
   static std::atomic<unsigned long> counter{0};
   ChildExtraction result;
   const auto start = std::chrono::steady_clock::now();
-  fs::create_directories(scratch_dir);
-  const std::string stem = (fs::path(scratch_dir) / ("extract." + std::to_string(::getpid()) + "." +
-                                                     std::to_string(counter.fetch_add(1))))
-                               .string();
-  const std::string out_path = stem + ".json";
-  const std::string log_path = stem + ".log";
+  // The child runs inside its own folder and sees only fixed relative names ("mesh.off",
+  // "out.json"): CGAL's result depends on the heap layout, and allocations sized by path lengths
+  // shift it, so the same mesh in another folder (or with another cache folder) gave a different
+  // skeleton.
+  const fs::path work = fs::path(scratch_dir) / ("extract." + std::to_string(::getpid()) + "." +
+                                                 std::to_string(counter.fetch_add(1)));
+  std::error_code work_error;
+  fs::remove_all(work, work_error);
+  fs::create_directories(work);
+  const std::string work_dir = work.string();
+  const std::string mesh_link = "mesh" + fs::path(mesh_path).extension().string();
+  fs::create_symlink(fs::absolute(mesh_path), work / mesh_link);
+  const std::string out_path = (work / "out.json").string();
+  const std::string log_path = (work / "log.txt").string();
   SkeletonStageOptions stage;
   stage.extraction = options;
   const std::string options_text = options_to_json(stage).dump();
   // Everything the child needs is prepared before fork(): after it, only async-signal-safe calls.
-  std::vector<std::string> args = {executable, kExtractWorkerCommand, "--mesh", mesh_path,
-                                   "--options", options_text, "--out", out_path};
+  std::vector<std::string> args = {executable,  kExtractWorkerCommand, "--mesh", mesh_link,
+                                   "--options", options_text,          "--out",  "out.json"};
   std::vector<char*> argv;
   for (std::string& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
@@ -117,6 +125,7 @@ ChildExtraction extract_in_child_process(const std::string& executable, const st
       ::dup2(log_fd, STDOUT_FILENO);
       ::dup2(log_fd, STDERR_FILENO);
     }
+    if (::chdir(work_dir.c_str()) != 0) ::_exit(126);
     ::execv(argv[0], argv.data());
     ::_exit(127);
   }
@@ -141,10 +150,9 @@ ChildExtraction extract_in_child_process(const std::string& executable, const st
   std::string payload;
   std::error_code exists_error;
   if (fs::exists(out_path, exists_error)) payload = read_file(out_path);
-  fs::remove(out_path, exists_error);
   std::string log;
   if (fs::exists(log_path, exists_error)) log = read_file(log_path);
-  fs::remove(log_path, exists_error);
+  fs::remove_all(work, exists_error);
   if (timed_out) {
     result.error = "skeleton extraction timed out after " + std::to_string(timeout_seconds) + " s";
   } else if (WIFSIGNALED(status)) {
@@ -164,6 +172,11 @@ ChildExtraction extract_in_child_process(const std::string& executable, const st
   if (!result.ok && !log.empty()) {
     const std::size_t keep = 400;
     result.error += "; child output: " + (log.size() > keep ? log.substr(log.size() - keep) : log);
+  }
+  // The child named the mesh by its link: name the real file.
+  for (std::size_t at = result.error.find(mesh_link); at != std::string::npos;
+       at = result.error.find(mesh_link, at + mesh_path.size())) {
+    result.error.replace(at, mesh_link.size(), mesh_path);
   }
   return result;
 }

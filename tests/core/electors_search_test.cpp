@@ -16,9 +16,16 @@ struct NamedGraph {
   std::vector<std::string> feature_names;  // by feature index
 };
 
+// The options every test in this file builds feature graphs with (switched to the paper's
+// embedding by one test below).
+FeatureGraphOptions& feature_options() {
+  static FeatureGraphOptions options;
+  return options;
+}
+
 NamedGraph build(const SkeletonGraph& skeleton, const std::vector<std::string>& node_names) {
   NamedGraph out;
-  out.graph = build_feature_graph(skeleton).graph;
+  out.graph = build_feature_graph(skeleton, feature_options()).graph;
   for (int skeletal : out.graph.skeletal_index) out.feature_names.push_back(node_names[skeletal]);
   return out;
 }
@@ -63,6 +70,23 @@ TEST(ElectorsSearch, RotatedScaledBentCopyMatchesIdentityWithoutLeftRightSwitch)
   for (const MatchedPair& pair : r.electors_voting.pairs) {
     EXPECT_EQ(a.feature_names[pair.p], b.feature_names[pair.q])
         << a.feature_names[pair.p] << " matched to " << b.feature_names[pair.q];
+  }
+}
+
+TEST(ElectorsSearch, PaperSettingsAlsoMatchTheBentCopyWithIdentity) {
+  feature_options().embed_all_skeletal_nodes = true;
+  feature_options().geodesic_weight = 1.0;
+  const NamedGraph a = quadruped({}, Eigen::Matrix3d::Identity(), 1.0);
+  const Eigen::Matrix3d R =
+      Eigen::AngleAxisd(-0.7, Eigen::Vector3d(1, 0.2, 0.4).normalized()).toRotationMatrix();
+  const NamedGraph b = quadruped(bent_shape(), R, 0.6);
+  feature_options() = FeatureGraphOptions{};
+  MatchingOptions paper;
+  paper.search.t4_all_pairs = false;
+  const MatchResult r = match_feature_graphs(a.graph, b.graph, paper);
+  ASSERT_EQ(r.electors_voting.pairs.size(), 11u);
+  for (const MatchedPair& pair : r.electors_voting.pairs) {
+    EXPECT_EQ(a.feature_names[pair.p], b.feature_names[pair.q]);
   }
 }
 

@@ -74,8 +74,11 @@ TEST(MdsEmbedding, BentPosesEmbedCloseTogether) {
   running.fore_leg_swing = 0.8;
   running.hind_leg_swing = -0.8;
   running.tail_lift = 0.9;
-  const FeatureGraph a = build_feature_graph(testing::make_quadruped(standing)).graph;
-  const FeatureGraph b = build_feature_graph(testing::make_quadruped(running)).graph;
+  FeatureGraphOptions paper;  // the paper's embedding: every skeletal node, pure geodesics
+  paper.embed_all_skeletal_nodes = true;
+  paper.geodesic_weight = 1.0;
+  const FeatureGraph a = build_feature_graph(testing::make_quadruped(standing), paper).graph;
+  const FeatureGraph b = build_feature_graph(testing::make_quadruped(running), paper).graph;
   ASSERT_EQ(a.size(), b.size());
   auto centred = [](const Eigen::Matrix3Xd& m) -> Eigen::Matrix3Xd {
     return m.colwise() - m.rowwise().mean();

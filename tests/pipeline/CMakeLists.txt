@@ -12,3 +12,13 @@ evbatch_add_test(pipeline_skeleton_cache_test
 evbatch_add_test(pipeline_skeleton_io_test
   SOURCES skeleton_io_test.cpp
   LIBS evbatch::pipeline_io)
+
+# Config loading and the options JSON binding (need the full pipeline library).
+if(TARGET evbatch::pipeline)
+  evbatch_add_test(pipeline_config_test
+    SOURCES config_test.cpp
+    LIBS evbatch::pipeline)
+  evbatch_add_test(pipeline_options_json_test
+    SOURCES options_json_test.cpp
+    LIBS evbatch::pipeline)
+endif()

@@ -20,6 +20,8 @@ namespace evbatch {
 struct ElectorsSearchOptions {
   double epsilon_c = 0.5;    // eps_C: relative difference bound of T1 and T2 (§4.2)
   double epsilon_rd = 1.0;   // eps_RD: rotation distortion bound of T4 (§4.2)
+  // Bound for T2's path-radius test (eq. 2); negative: the paper's shared eps_C.
+  double epsilon_path_radius = -1.0;
   int t4_pair_count = 3;     // d: earlier pairs that define A_pq in T4 (§4.2)
   int t2_from_level = 2;     // first level T2 acts at (the paper's Table 1: level 2)
   int t4_from_level = 4;     // first level T4 acts at (Table 1: level 4; needs d + 1 pairs)
@@ -34,7 +36,8 @@ struct ElectorsSearchOptions {
   double t4_degenerate_tolerance = 1e-6;  // relative singular value below which T4 rejects
   // Fit T4's map A_pq to all earlier pairs of the set (least squares) instead of the last d.
   // Not the paper's choice (it uses d = 3 for speed); catches switches the last 3 pairs miss.
-  bool t4_all_pairs = false;
+  // With T4 on moments (O(1) per candidate for any d) it costs little (README ablation).
+  bool t4_all_pairs = true;
   // An elector at level L casts L^vote_level_power votes per pair. 0 is the paper's equal
   // weighting (§5); deeper electors hold a larger share of correct pairs (Table 2).
   int vote_level_power = 0;

@@ -31,12 +31,19 @@ struct FeatureGraph {
 struct FeatureGraphOptions {
   SkeletonDescriptorOptions descriptors;
   MdsOptions mds;
-  // Embed every skeletal node (the paper embeds the skeleton) rather than only the feature nodes.
-  // Feature-only embedding is faster on dense skeletons but bends long limbs less faithfully.
-  bool embed_all_skeletal_nodes = true;
+  // Embed every skeletal node (the paper embeds the skeleton) rather than only the feature
+  // nodes. Feature-only is ~20x faster and, with geodesic_weight 0.5, matched better on SMAL_r
+  // (README ablation); true is the paper's choice.
+  bool embed_all_skeletal_nodes = false;
   // false: skip MDS and use the original positions (centred, size-normalised) for T4 — an
   // ablation of the paper's pose normalisation.
   bool pose_normalise = true;
+  // MDS target distance = w x skeletal geodesic + (1 - w) x Euclidean distance in the original
+  // pose. 1 is the paper's embedding. Pure geodesics make the branches of a junction a
+  // rotationally symmetric star (a tail and two hind legs end up at 120 degrees in a plane),
+  // so T4 cannot tell a branch rotation; some Euclidean share keeps their 3D directions.
+  // 0.5 measured best on both halves of SMAL_r and on the zoo (README ablation).
+  double geodesic_weight = 0.5;
 };
 
 struct FeatureGraphResult {

@@ -26,8 +26,10 @@ struct FeaturePair {
                                           FeaturePair pair, double epsilon_c);
 
 // T2 path length and path radius (eqs. 1, 2) between the candidate and one earlier pair.
+// epsilon_radius < 0 uses epsilon_c for the radius test too (the paper's choice).
 [[nodiscard]] bool passes_path_test(const FeatureGraph& P, const FeatureGraph& Q,
-                                    FeaturePair candidate, FeaturePair earlier, double epsilon_c);
+                                    FeaturePair candidate, FeaturePair earlier, double epsilon_c,
+                                    double epsilon_radius = -1.0);
 
 // T3 local topology: the closest junctions (by skeletal geodesic) of p_k and q_k among the nodes
 // already in the set must form one of its pairs, when both exist. Ties: the earlier pair wins.
@@ -38,7 +40,7 @@ struct FeaturePair {
 // from the candidate to the last d pairs of the set, in the pose-normalised embedding.
 // RD_pq = ||A_pq - R_pq||_F with R_pq the polar rotation, negated when det = -1 (a reflection
 // then costs at least 2 sqrt(3)). +infinity when either side's vectors are (nearly) coplanar
-// (relative singular value below degenerate_tolerance): the map is then undetermined.
+// (see test_rotation_distortion): the map is then undetermined.
 [[nodiscard]] double rotation_distortion(const FeatureGraph& P, const FeatureGraph& Q,
                                          const std::vector<FeaturePair>& set, FeaturePair candidate,
                                          int d, double degenerate_tolerance = 1e-6);
@@ -48,5 +50,38 @@ struct FeaturePair {
 [[nodiscard]] double one_sided_rotation_distortion(const Eigen::Matrix3Xd& from,
                                                    const Eigen::Matrix3Xd& to,
                                                    double degenerate_tolerance = 1e-6);
+
+// T4 from first and second moments of the earlier pairs' embedded positions, so that a
+// candidate costs O(1) fixed-size 3x3 work however many pairs the fit uses: with x_i = p_i - c_p
+// and y_i = q_i - c_q, sum x x^T, sum y x^T and sum y y^T follow from sums over p_i and q_i.
+// The search and the breadth-first reference accumulate moments in path order, so both compute
+// bit-identical values.
+struct RotationMoments {
+  int count = 0;
+  Eigen::Matrix3d pp = Eigen::Matrix3d::Zero();  // sum p p^T
+  Eigen::Matrix3d qq = Eigen::Matrix3d::Zero();  // sum q q^T
+  Eigen::Matrix3d qp = Eigen::Matrix3d::Zero();  // sum q p^T
+  Eigen::Vector3d p = Eigen::Vector3d::Zero();   // sum p
+  Eigen::Vector3d q = Eigen::Vector3d::Zero();   // sum q
+  void add(const Eigen::Vector3d& p_position, const Eigen::Vector3d& q_position);
+};
+
+enum class RotationVerdict { kPass, kDistorted, kDegenerate };
+
+struct RotationTest {
+  RotationVerdict verdict = RotationVerdict::kPass;
+  // RD_Omega when it was computed exactly; a lower bound when a bound settled the rejection.
+  double distortion = 0.0;
+};
+
+// Decides RD <= epsilon_rd. A degenerate fit (either side's vectors nearly coplanar:
+// det(G) <= tolerance^2 (tr G / 3)^3 for G = sum x x^T) is its own verdict. Rejections are
+// settled by exact bounds where possible: a reflection costs RD >= sqrt(3), and
+// RD >= | ||A||_F - sqrt(3) |; otherwise RD is computed from A's singular values.
+[[nodiscard]] RotationTest test_rotation_distortion(const RotationMoments& moments,
+                                                    const Eigen::Vector3d& candidate_p,
+                                                    const Eigen::Vector3d& candidate_q,
+                                                    double epsilon_rd,
+                                                    double degenerate_tolerance = 1e-6);
 
 }  // namespace evbatch

@@ -13,7 +13,9 @@
 namespace evbatch::pipeline {
 
 inline constexpr const char* kExtractWorkerCommand = "__extract-skeleton";
-inline constexpr int kExtractionPayloadVersion = 1;
+// 2: the child runs in its own folder with fixed-length paths (heap layout independent of the
+// mesh's and the cache's paths).
+inline constexpr int kExtractionPayloadVersion = 2;
 
 struct ChildExtraction {
   bool ok = false;

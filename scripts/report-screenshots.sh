@@ -1,0 +1,84 @@
+#!/usr/bin/env bash
+# Browser test of the HTML report (issue #5): opens report/index.html and one pair page of a real
+# run in headless Chromium (from disk, no network), fails on console errors or missing content,
+# and saves screenshots into docs/report/.
+#
+# Usage: scripts/report-screenshots.sh [RUN_DIR] [PAIR_STEM]
+#   RUN_DIR    an evbatch output folder that holds report/ (default: out/zoo)
+#   PAIR_STEM  pair page to open, e.g. bull__cow (default: the first pair page with wrong pairs)
+# Environment: SCREENSHOT_DIR (default docs/report), CHROMIUM (default: chromium).
+# Installs Debian's chromium when missing and running as root.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+run_dir=${1:-out/zoo}
+report="$run_dir/report"
+shots=${SCREENSHOT_DIR:-docs/report}
+browser=${CHROMIUM:-chromium}
+
+if ! command -v "$browser" >/dev/null; then
+  if [[ $(id -u) -eq 0 ]]; then
+    DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends chromium fonts-dejavu-core
+  else
+    echo "report-screenshots: $browser not found (apt-get install chromium as root)" >&2
+    exit 2
+  fi
+fi
+[[ -f "$report/index.html" ]] || { echo "report-screenshots: $report/index.html missing" >&2; exit 1; }
+
+pair=${2:-}
+if [[ -z "$pair" ]]; then
+  pair=$(grep -l 'class="wrong"' "$report"/pairs/*.html 2>/dev/null | sort | head -n1 | xargs -r basename -s .html)
+fi
+[[ -n "$pair" && -f "$report/pairs/$pair.html" ]] || { echo "report-screenshots: no pair page '$pair'" >&2; exit 1; }
+
+profile=$(mktemp -d)
+trap 'rm -rf "$profile"' EXIT
+mkdir -p "$shots"
+flags=(--headless --no-sandbox --disable-gpu --disable-quic --no-first-run --disable-background-networking
+  --disable-component-update --disable-sync --disable-extensions --hide-scrollbars
+  --user-data-dir="$profile" --enable-logging=stderr --v=0)
+
+failures=0
+# check NAME FILE HEIGHT NEEDLE...: DOM dump must contain every NEEDLE; no console errors.
+check() {
+  local name=$1 file=$2 height=$3
+  shift 3
+  local url="file://$(realpath "$file")"
+  local log="$profile/$name.log" dom="$profile/$name.dom"
+  timeout 60 "$browser" "${flags[@]}" --dump-dom "$url" >"$dom" 2>"$log" || {
+    echo "FAIL $name: chromium --dump-dom exited $?" >&2; failures=$((failures + 1)); return; }
+  # With --enable-logging=stderr every console message of the page is logged as ":CONSOLE:<line>]";
+  # the report has no scripts, so any such line (or a failed load) is an error.
+  if grep -E ':CONSOLE[:(]|Uncaught|Failed to load|ERR_FILE_NOT_FOUND|net::ERR' "$log" >"$profile/$name.err"; then
+    echo "FAIL $name: console errors:" >&2; cat "$profile/$name.err" >&2; failures=$((failures + 1))
+  fi
+  for needle in "$@"; do
+    grep -qF -- "$needle" "$dom" || { echo "FAIL $name: '$needle' not in DOM" >&2; failures=$((failures + 1)); }
+  done
+  timeout 60 "$browser" "${flags[@]}" --screenshot="$shots/$name.png" --window-size=1400,"$height" "$url" \
+    2>>"$log" >/dev/null || { echo "FAIL $name: screenshot failed" >&2; failures=$((failures + 1)); return; }
+  echo "ok $name: $shots/$name.png ($(stat -c %s "$shots/$name.png") bytes)"
+}
+
+start=$(date +%s.%N)
+# Every relative link of every report page must name an existing file (pages open from disk).
+broken=0
+while IFS= read -r page; do
+  dir=$(dirname "$page")
+  while IFS= read -r href; do
+    target=${href#href=\"}; target=${target%\"}
+    [[ $target == http* || $target == \#* ]] && continue
+    target=$(printf '%b' "${target//%/\\x}")  # undo percent-encoding
+    [[ -f "$dir/$target" ]] || { echo "FAIL broken link in $page: $target" >&2; broken=$((broken + 1)); }
+  done < <(grep -o 'href="[^"#]*"' "$page" | sort -u)
+done < <(find "$report" -name '*.html' | sort)
+failures=$((failures + broken))
+grep -lE 'https?://|<script|<link ' -r "$report" --include='*.html' && {
+  echo "FAIL report pages reference the network or scripts" >&2; failures=$((failures + 1)); }
+
+check index "$report/index.html" 1500 '<svg class="heatmap"' 'href="pairs/' '<h2>Methods</h2>'
+check pair "$report/pairs/$pair.html" 1000 '<svg class="corr"' 'class="votes"' 'class="levels"' 'class="wrong"'
+check pair-full "$report/pairs/$pair.html" 2000 'class="chosen"'
+end=$(date +%s.%N)
+echo "report-screenshots: pair $pair, $(awk "BEGIN{printf \"%.1f\", $end-$start}") s, $failures failures"
+((failures == 0))

@@ -1,0 +1,401 @@
+// End-to-end batch runs of the evbatch binary on real meshes (issue #4, "What it must show"):
+// outputs and the summary, the skeleton cache, broken inputs, kill-and-resume, thread-count
+// independence and a corrupt cache entry. Skips when the meshes are absent.
+
+#include <gtest/gtest.h>
+#include <signal.h>
+
+#include <chrono>
+#include <functional>
+#include <set>
+#include <thread>
+
+#include "e2e_support.h"
+
+namespace evbatch::e2e {
+namespace {
+
+using nlohmann::json;
+
+// The three small zoo quadrupeds (about 3k vertices each) with their hand-placed landmarks.
+const std::vector<std::string> kZooModels = {"cow", "elephant", "triceratops"};
+
+json zoo_models(const fs::path& meshes) {
+  json models = json::array();
+  for (const std::string& id : kZooModels) {
+    models.push_back(model_entry(id, meshes / (id + ".off"), zoo_landmarks(id), "quadruped"));
+  }
+  return models;
+}
+
+#define REQUIRE_ZOO(meshes)                                                                        \
+  const std::optional<fs::path> meshes##_found = zoo_meshes_dir();                                 \
+  if (!meshes##_found) {                                                                           \
+    GTEST_SKIP() << "zoo meshes absent: run scripts/fetch-zoo-meshes.sh data/zoo (needs Debian's " \
+                    "libcgal-demo)";                                                               \
+  }                                                                                                \
+  const fs::path meshes = *meshes##_found
+
+// Runs the batch and expects exit 0; returns the run's summary.json.
+json run_ok(const std::vector<std::string>& args, const fs::path& scratch, const fs::path& out_dir,
+            ProcessResult* result = nullptr) {
+  const ProcessResult r = run_evbatch(args, scratch);
+  if (result) *result = r;
+  EXPECT_EQ(r.exit_code, 0) << "stderr:\n" << r.err;
+  if (!fs::is_regular_file(out_dir / "summary.json")) {
+    ADD_FAILURE() << "no summary.json in " << out_dir << "; stderr:\n" << r.err;
+    return json::object();
+  }
+  return read_json(out_dir / "summary.json");
+}
+
+std::vector<std::string> run_args(const fs::path& config, const fs::path& out,
+                                  const fs::path& cache, int threads) {
+  return {"--config",  config.string(),         "--out",  out.string(), "--cache", cache.string(),
+          "--threads", std::to_string(threads), "--quiet"};
+}
+
+// Complete files named *<suffix> anywhere under `dir` (temporaries end otherwise).
+int count_files(const fs::path& dir, const std::string& suffix) {
+  int n = 0;
+  std::error_code error;
+  for (fs::recursive_directory_iterator it(dir, error), end; !error && it != end;
+       it.increment(error)) {
+    const std::string name = it->path().filename().string();
+    if (name.size() > suffix.size() &&
+        name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0) {
+      ++n;
+    }
+  }
+  return n;
+}
+
+std::set<std::string> files_in(const fs::path& dir) {
+  std::set<std::string> names;
+  if (!fs::is_directory(dir)) return names;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    if (e.is_regular_file()) names.insert(e.path().filename().string());
+  }
+  return names;
+}
+
+// The summary without what may differ between equivalent runs (timings, cache use, threads).
+json summary_figures(json summary) {
+  for (const char* key :
+       {"timings_seconds", "extractions", "cache_hits", "threads", "pairs_resumed"}) {
+    summary.erase(key);
+  }
+  return summary;
+}
+
+void expect_counts_shape(const json& counts, const std::string& where) {
+  SCOPED_TRACE(where);
+  for (const char* key : {"precision", "recall", "strict_precision", "correct", "judged",
+                          "returned", "ground_truth", "pairs"}) {
+    EXPECT_TRUE(counts.contains(key)) << "missing " << key << " in " << counts.dump();
+  }
+  const long correct = counts.value("correct", -1L), judged = counts.value("judged", -1L);
+  const long returned = counts.value("returned", -1L), truth = counts.value("ground_truth", -1L);
+  EXPECT_GE(correct, 0);
+  EXPECT_LE(correct, judged);
+  EXPECT_LE(judged, returned);
+  if (judged > 0) {
+    EXPECT_DOUBLE_EQ(counts.at("precision").get<double>(), static_cast<double>(correct) / judged);
+  }
+  if (truth > 0) {
+    EXPECT_DOUBLE_EQ(counts.at("recall").get<double>(), static_cast<double>(correct) / truth);
+  }
+}
+
+TEST(E2eRun, SmallZooRunAndCachedRerun) {
+  REQUIRE_ZOO(meshes);
+  TempDir dir("zoo");
+  const fs::path config = write_run_config(dir.path(), zoo_models(meshes), "zoo-e2e");
+  const fs::path out = dir / "out", cache = dir / "cache";
+  const json summary = run_ok(run_args(config, out, cache, 2), dir / "logs", out);
+  ASSERT_FALSE(summary.empty());
+
+  // Required summary keys and their consistency.
+  expect_counts_shape(summary, "summary");
+  for (const char* key :
+       {"models", "failed_models", "extractions", "cache_hits", "methods", "classes"}) {
+    EXPECT_TRUE(summary.contains(key)) << "summary.json lacks " << key;
+  }
+  EXPECT_EQ(summary.at("models").get<int>(), 3);
+  EXPECT_EQ(summary.at("pairs").get<int>(), 3);
+  EXPECT_TRUE(summary.at("failed_models").empty()) << summary.at("failed_models").dump();
+  EXPECT_EQ(summary.at("extractions").get<int>(), 3);  // a fresh cache
+  EXPECT_EQ(summary.at("cache_hits").get<int>(), 0);
+  EXPECT_GT(summary.at("ground_truth").get<long>(), 0);  // the zoo models have landmarks
+  for (const char* method : {"electors_voting", "best_elector", "assignment"}) {
+    ASSERT_TRUE(summary.at("methods").contains(method)) << method;
+    expect_counts_shape(summary.at("methods").at(method), method);
+  }
+  for (const char* key : {"correct", "judged", "returned", "ground_truth", "precision", "recall"}) {
+    EXPECT_EQ(summary.at("methods").at("electors_voting").at(key), summary.at(key)) << key;
+  }
+  ASSERT_TRUE(summary.at("classes").contains("quadruped|quadruped"))
+      << summary.at("classes").dump();
+  EXPECT_EQ(summary.at("classes").at("quadruped|quadruped").at("electors_voting").at("correct"),
+            summary.at("correct"));
+
+  // One pair file per pair, <A>__<B>.json with A < B, and their counts add up to the summary's.
+  const std::set<std::string> pair_files = files_in(out / "pairs");
+  EXPECT_EQ(pair_files, (std::set<std::string>{"cow__elephant.json", "cow__triceratops.json",
+                                               "elephant__triceratops.json"}));
+  long correct = 0, judged = 0, returned = 0;
+  for (const std::string& name : pair_files) {
+    const std::string a = name.substr(0, name.find("__"));
+    const std::string b = name.substr(name.find("__") + 2, name.size() - name.find("__") - 2 - 5);
+    EXPECT_LT(a, b) << name;
+    const json pair = read_json(out / "pairs" / name);
+    EXPECT_EQ(pair.at("a").at("id"), a);
+    EXPECT_EQ(pair.at("b").at("id"), b);
+    const json& counts = pair.at("methods").at("electors_voting").at("counts");
+    correct += counts.at("correct").get<long>();
+    judged += counts.at("judged").get<long>();
+    returned += counts.at("returned").get<long>();
+  }
+  EXPECT_EQ(correct, summary.at("correct").get<long>());
+  EXPECT_EQ(judged, summary.at("judged").get<long>());
+  EXPECT_EQ(returned, summary.at("returned").get<long>());
+
+  // Tables and per-model exports.
+  for (const char* table :
+       {"methods.md", "methods.csv", "classes.md", "classes.csv", "levels.md", "levels.csv",
+        "pairs.csv", "pairs_electors_voting.md", "pairs_best_elector.md", "pairs_assignment.md"}) {
+    EXPECT_TRUE(fs::is_regular_file(out / "tables" / table)) << table;
+    if (fs::is_regular_file(out / "tables" / table)) {
+      EXPECT_GT(fs::file_size(out / "tables" / table), 0u) << table;
+    }
+  }
+  EXPECT_TRUE(fs::is_regular_file(out / "models.json"));
+  for (const std::string& id : kZooModels) {
+    EXPECT_TRUE(fs::is_regular_file(out / "skeletons" / (id + ".json"))) << id;
+    EXPECT_TRUE(fs::is_regular_file(out / "skeletons" / (id + ".obj"))) << id;
+  }
+
+  // A second run with the same cache extracts nothing and writes the same bytes.
+  fs::rename(out, dir / "first");
+  const json again = run_ok(run_args(config, out, cache, 2), dir / "logs", out);
+  ASSERT_FALSE(again.empty());
+  EXPECT_EQ(again.at("extractions").get<int>(), 0);
+  EXPECT_EQ(again.at("cache_hits").get<int>(), 3);
+  EXPECT_TRUE(same_outputs(dir / "first", out));
+  EXPECT_EQ(summary_figures(again), summary_figures(summary));
+}
+
+TEST(E2eRun, BrokenMeshAndBrokenAnnotationAmongGoodModels) {
+  REQUIRE_ZOO(meshes);
+  TempDir dir("broken");
+  // A mesh whose face list ends early, and landmarks naming a vertex the mesh does not have.
+  const fs::path broken_mesh = dir / "inputs" / "torn.off";
+  write_bytes(broken_mesh, "OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 1 2\n3 0 2");
+  const fs::path broken_landmarks = dir / "inputs" / "cow_bad.landmarks.json";
+  write_bytes(broken_landmarks,
+              json{{"format", "evbatch.landmarks.v1"},
+                   {"model", "cow_bad"},
+                   {"landmarks", {{{"name", "nose"}, {"kind", "terminal"}, {"vertex", 99999999}}}}}
+                  .dump());
+  json models = zoo_models(meshes);
+  models.push_back(model_entry("torn", broken_mesh, std::nullopt, "quadruped"));
+  models.push_back(model_entry("cow_bad", meshes / "cow.off", broken_landmarks, "quadruped"));
+  const fs::path config = write_run_config(dir.path(), models);
+  const fs::path out = dir / "out";
+  ProcessResult result;
+  const json summary = run_ok(run_args(config, out, dir / "cache", 2), dir / "logs", out, &result);
+  ASSERT_FALSE(summary.empty());
+
+  EXPECT_EQ(summary.at("models").get<int>(), 5);
+  EXPECT_EQ(summary.at("pairs").get<int>(), 10);
+  std::map<std::string, json> failed;
+  for (const json& f : summary.at("failed_models")) failed[f.at("id").get<std::string>()] = f;
+  ASSERT_EQ(failed.size(), 2u) << summary.at("failed_models").dump(1);
+  ASSERT_EQ(failed.count("torn"), 1u);
+  ASSERT_EQ(failed.count("cow_bad"), 1u);
+  const std::string torn_reason = failed["torn"].at("reason").get<std::string>();
+  EXPECT_NE(torn_reason.find(broken_mesh.string()), std::string::npos) << torn_reason;
+  const std::string bad_reason = failed["cow_bad"].at("reason").get<std::string>();
+  EXPECT_EQ(failed["cow_bad"].at("stage"), "landmarks");
+  EXPECT_NE(bad_reason.find(broken_landmarks.string()), std::string::npos) << bad_reason;
+  EXPECT_NE(bad_reason.find("99999999"), std::string::npos) << bad_reason;
+  EXPECT_NE(bad_reason.find("out of range"), std::string::npos) << bad_reason;
+  // The failures are reported on stderr as they happen, too.
+  EXPECT_NE(result.err.find("torn"), std::string::npos) << result.err;
+  EXPECT_NE(result.err.find("cow_bad"), std::string::npos) << result.err;
+
+  // The good pairs are all there; pairs with a failed model have no file and are listed.
+  EXPECT_EQ(files_in(out / "pairs"),
+            (std::set<std::string>{"cow__elephant.json", "cow__triceratops.json",
+                                   "elephant__triceratops.json"}));
+  EXPECT_EQ(summary.at("pairs_matched").get<int>(), 3);
+  EXPECT_EQ(summary.at("failed_pairs").size(), 7u);
+  EXPECT_EQ(summary.at("scored_pairs").get<int>(), 3);
+  EXPECT_FALSE(fs::exists(out / "skeletons" / "torn.json"));
+}
+
+TEST(E2eRun, KillAndResumeGivesTheUninterruptedOutputs) {
+  const std::optional<fs::path> smal = smal_dir();
+  if (!smal)
+    GTEST_SKIP() << "SMAL_r data absent under " << EVBATCH_SHARED_DIR << "/datasets/smal_r";
+  // Five ~5k-vertex SMAL models: about 0.7 s of extraction each, so the run lasts a few seconds.
+  const std::vector<std::pair<std::string, std::string>> chosen = {{"cougar", "feline"},
+                                                                   {"cow_alph", "cow"},
+                                                                   {"dog2", "canine"},
+                                                                   {"lion3", "feline"},
+                                                                   {"muybridge_101_03", "canine"}};
+  json models = json::array();
+  for (const auto& [id, model_class] : chosen) {
+    const fs::path mesh = *smal / "meshes" / (id + ".off");
+    const fs::path landmarks = *smal / "landmarks" / (id + ".landmarks.json");
+    if (!fs::is_regular_file(mesh) || !fs::is_regular_file(landmarks)) {
+      GTEST_SKIP() << "SMAL_r model " << id << " absent";
+    }
+    models.push_back(model_entry(id, mesh, landmarks, model_class));
+  }
+  TempDir dir("resume");
+  const fs::path config = write_run_config(dir.path(), models, "resume-e2e");
+
+  // The reference: one uninterrupted run.
+  const fs::path reference = dir / "reference";
+  const json expected =
+      run_ok(run_args(config, reference, dir / "cache-ref", 1), dir / "logs", reference);
+  ASSERT_FALSE(expected.empty());
+  ASSERT_EQ(expected.at("pairs").get<int>(), 10);
+
+  // Interrupted twice over: SIGKILL (to evbatch and its extraction child) (a) once the first pair
+  // file is there, (b) once two skeletons are cached (mid-extraction). Then --resume.
+  struct Scenario {
+    const char* name;
+    int resume_threads;
+    std::function<bool(const fs::path& out, const fs::path& cache)> trigger;
+  };
+  const std::vector<Scenario> scenarios = {
+      {"after the first pair file", 1,
+       [](const fs::path& out, const fs::path&) {
+         return count_files(out / "pairs", ".json") >= 1;
+       }},
+      {"after two cached skeletons", 2,
+       [](const fs::path&, const fs::path& cache) { return count_files(cache, ".skel") >= 2; }}};
+  for (const Scenario& scenario : scenarios) {
+    SCOPED_TRACE(scenario.name);
+    const std::string tag = scenario.resume_threads == 1 ? "a" : "b";
+    const fs::path out = dir / ("out-" + tag), cache = dir / ("cache-" + tag);
+    int pairs_at_kill = 0, skeletons_at_kill = 0;
+    {
+      RunningEvbatch run(run_args(config, out, cache, 1), dir / "logs");
+      const auto deadline = std::chrono::steady_clock::now() + std::chrono::minutes(3);
+      bool triggered = false;
+      while (!run.exited() && std::chrono::steady_clock::now() < deadline) {
+        if ((triggered = scenario.trigger(out, cache))) break;
+        std::this_thread::sleep_for(std::chrono::milliseconds(5));
+      }
+      ASSERT_TRUE(triggered) << "the kill condition never held";
+      run.kill_group();
+      const ProcessResult killed = run.wait();
+      ASSERT_EQ(killed.signal, SIGKILL)
+          << "the run ended (exit " << killed.exit_code << ") before it could be killed; stderr:\n"
+          << killed.err;
+      pairs_at_kill = count_files(out / "pairs", ".json");
+      skeletons_at_kill = count_files(cache, ".skel");
+    }
+    EXPECT_FALSE(fs::exists(out / "summary.json")) << "an interrupted run must not leave a summary";
+    if (tag == "b") {
+      ASSERT_LT(skeletons_at_kill, 5) << "killed too late to interrupt the extractions";
+    } else {
+      // What a kill during write_file_atomic leaves: a temporary beside the file being written.
+      write_bytes(out / "pairs" / "cougar__dog2.json.tmp.99999.0", "{\"format\": \"evbatch.pa");
+    }
+
+    std::vector<std::string> args = run_args(config, out, cache, scenario.resume_threads);
+    args.push_back("--resume");
+    const json resumed = run_ok(args, dir / "logs", out);
+    ASSERT_FALSE(resumed.empty());
+    // Exactly the finished work is reused: every complete pair file, every cached skeleton.
+    EXPECT_EQ(resumed.at("pairs_resumed").get<int>(), pairs_at_kill);
+    EXPECT_EQ(resumed.at("cache_hits").get<int>(), skeletons_at_kill);
+    EXPECT_EQ(resumed.at("extractions").get<int>(), 5 - skeletons_at_kill);
+    EXPECT_TRUE(same_outputs(reference, out));
+    EXPECT_EQ(summary_figures(resumed), summary_figures(expected));
+    for (const char* key : {"precision", "recall", "strict_precision", "correct", "judged",
+                            "returned", "ground_truth", "pairs", "methods", "classes"}) {
+      EXPECT_EQ(resumed.at(key), expected.at(key)) << key;
+    }
+  }
+}
+
+TEST(E2eRun, OneAndTwoThreadsWriteTheSameBytes) {
+  REQUIRE_ZOO(meshes);
+  TempDir dir("threads");
+  const fs::path config = write_run_config(dir.path(), zoo_models(meshes));
+  // Separate caches: the skeletons are extracted under each thread count, too.
+  const json one =
+      run_ok(run_args(config, dir / "one", dir / "cache1", 1), dir / "logs", dir / "one");
+  const json two =
+      run_ok(run_args(config, dir / "two", dir / "cache2", 2), dir / "logs", dir / "two");
+  ASSERT_FALSE(one.empty());
+  ASSERT_FALSE(two.empty());
+  EXPECT_EQ(one.at("threads").get<int>(), 1);
+  EXPECT_EQ(two.at("threads").get<int>(), 2);
+  EXPECT_EQ(one.at("extractions").get<int>(), 3);
+  EXPECT_EQ(two.at("extractions").get<int>(), 3);
+  EXPECT_TRUE(same_outputs(dir / "one", dir / "two"));
+  EXPECT_EQ(summary_figures(one), summary_figures(two));
+  // The caches hold the same skeletons: the entries' payloads agree except for their timings.
+  auto payloads = [](const fs::path& cache) {
+    std::map<std::string, json> entries;
+    for (const auto& [name, bytes] : tree_contents(cache)) {
+      if (name.size() < 5 || name.substr(name.size() - 5) != ".skel") continue;
+      json payload = json::parse(bytes.substr(bytes.find('\n') + 1));
+      payload.erase("seconds");
+      entries[name] = payload;
+    }
+    return entries;
+  };
+  const std::map<std::string, json> c1 = payloads(dir / "cache1"), c2 = payloads(dir / "cache2");
+  EXPECT_EQ(c1.size(), 3u);
+  EXPECT_TRUE(c1 == c2) << "skeleton cache entries differ between 1 and 2 threads";
+}
+
+TEST(E2eRun, CorruptCacheEntryIsReportedAndRecomputed) {
+  REQUIRE_ZOO(meshes);
+  TempDir dir("corrupt");
+  const fs::path config = write_run_config(dir.path(), zoo_models(meshes));
+  const fs::path cache = dir / "cache";
+  const json first = run_ok(run_args(config, dir / "first", cache, 2), dir / "logs", dir / "first");
+  ASSERT_FALSE(first.empty());
+
+  // The elephant's entry: cache_dir/<2 hex>/<key>.skel, the key from models.json.
+  std::string key;
+  for (const json& m : read_json(dir / "first" / "models.json")) {
+    if (m.at("id") == "elephant") key = m.at("skeleton_cache_key").get<std::string>();
+  }
+  ASSERT_EQ(key.size(), 32u);
+  const fs::path entry = cache / key.substr(0, 2) / (key + ".skel");
+  ASSERT_TRUE(fs::is_regular_file(entry)) << entry;
+  std::string bytes = read_bytes(entry);
+  bytes[bytes.size() / 2] ^= 0x01;  // in the payload, past the header line
+  write_bytes(entry, bytes);
+
+  ProcessResult result;
+  const fs::path out = dir / "second";
+  const json second = run_ok(run_args(config, out, cache, 2), dir / "logs", out, &result);
+  ASSERT_FALSE(second.empty());
+  EXPECT_NE(result.err.find(entry.string()), std::string::npos)
+      << "stderr does not name the corrupt entry " << entry << ":\n"
+      << result.err;
+  EXPECT_EQ(second.at("extractions").get<int>(), 1);
+  EXPECT_EQ(second.at("cache_hits").get<int>(), 2);
+  EXPECT_TRUE(second.at("failed_models").empty());
+  EXPECT_TRUE(same_outputs(dir / "first", out));
+
+  // The recomputed skeleton replaced the bad entry.
+  EXPECT_NE(read_bytes(entry), bytes);
+  const json third = run_ok(run_args(config, dir / "third", cache, 2), dir / "logs", dir / "third");
+  ASSERT_FALSE(third.empty());
+  EXPECT_EQ(third.at("extractions").get<int>(), 0);
+  EXPECT_EQ(third.at("cache_hits").get<int>(), 3);
+}
+
+}  // namespace
+}  // namespace evbatch::e2e
