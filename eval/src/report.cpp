@@ -1116,7 +1116,6 @@ ReportResult write_html_report(const std::string& output_dir,
   index += "<h1>" + html_escape(name) +
            "</h1><p class=\"sub\">evbatch run report: electors voting for shape "
            "correspondence (Au et al., EG 2010)</p>";
-  const json timings = summary.value("timings_seconds", json::object());
   index +=
       "<div class=\"figs\">" +
       figure(ratio_text(ratio_or_null(summary, "precision")) + " / " +
@@ -1132,16 +1131,10 @@ ReportResult write_html_report(const std::string& output_dir,
       figure(std::to_string(summary.value("failed_pairs", json::array()).size()), "failed pairs") +
       figure(std::to_string(integer_or(summary, "electors")), "electors (all pairs)") +
       figure(std::to_string(integer_or(summary, "truncated_pairs")), "truncated searches") +
-      figure(std::to_string(integer_or(summary, "extractions")) + " / " +
-                 std::to_string(integer_or(summary, "cache_hits")),
-             "extracted / cached skeletons") +
-      figure(fixed(ratio_or_null(timings, "total").value_or(0.0), 1) + " s",
-             "wall time (" + std::to_string(integer_or(summary, "threads")) + " threads)") +
       "</div>";
-  if (integer_or(summary, "pairs_resumed") > 0) {
-    index += "<p class=\"legend\">" + std::to_string(integer_or(summary, "pairs_resumed")) +
-             " pairs were resumed from an earlier run.</p>";
-  }
+  // Timings, thread count, cache hits and resumed pairs differ between runs of the same inputs;
+  // they stay in summary.json so that this report is byte-identical across runs.
+  index += "<p class=\"legend\">Timings, cache and resume figures: summary.json.</p>";
 
   index += "<h2>Methods</h2><table><tr><th class=\"l\">method</th><th>pairs</th>" +
            std::string(kCountsHeader) + "</tr>";

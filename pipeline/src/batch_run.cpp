@@ -377,9 +377,9 @@ RunReport run_batch(const RunConfig& config, const RunOptions& options) {
                                                                                first_pair_start)
                                                      .count()
                                                : 0.0}};
-  summary["pairs_per_second"] =
-      match_seconds > 0 ? json(report.pairs_matched / std::max(1e-9, summary["timings_seconds"]["pairs_stage_wall"].get<double>()))
-                        : json(nullptr);
+  const double pairs_wall = summary["timings_seconds"]["pairs_stage_wall"].get<double>();
+  summary["timings_seconds"]["pairs_per_second"] =
+      pairs_wall > 0 ? json((report.pairs_matched - report.pairs_resumed) / pairs_wall) : json(nullptr);
   summary["options"] = {{"skeleton", options_to_json(config.skeleton)},
                         {"matching", options_to_json(config.matching)},
                         {"eval", options_to_json(config.eval)}};
