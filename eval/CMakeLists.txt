@@ -11,6 +11,7 @@ add_library(evbatch_eval STATIC
   src/tables.cpp
   src/report.cpp
   src/report_svg.cpp
+  src/tagging.cpp
 )
 add_library(evbatch::eval ALIAS evbatch_eval)
 target_include_directories(evbatch_eval PUBLIC

@@ -11,6 +11,9 @@ add_library(evbatch_pipeline STATIC
   src/model_stage.cpp
   src/pair_stage.cpp
   src/batch_run.cpp
+  src/tag_command.cpp
+  src/shard_plan.cpp
+  src/merge_shards.cpp
   src/commands.cpp)
 add_library(evbatch::pipeline ALIAS evbatch_pipeline)
 target_include_directories(evbatch_pipeline PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)

@@ -18,7 +18,7 @@ function(evbatch_add_test name)
 endfunction()
 
 add_subdirectory(support)
-set(EVBATCH_TEST_SUITES "core;mesh;eval;pipeline;e2e;report" CACHE STRING "Test suites to build")
+set(EVBATCH_TEST_SUITES "core;mesh;eval;pipeline;e2e;report;tagging" CACHE STRING "Test suites to build")
 foreach(suite IN LISTS EVBATCH_TEST_SUITES)
   if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${suite}/CMakeLists.txt")
     add_subdirectory(${suite})

@@ -64,6 +64,7 @@ class DepthFirstSearch {
     near_p_.assign(static_cast<std::size_t>(max_depth_ + 1) * P.size(), {});
     near_q_.assign(static_cast<std::size_t>(max_depth_ + 1) * Q.size(), {});
     path_.resize(max_depth_);
+    prefix_moments_.resize(max_depth_ + 1);
     correct_along_.assign(max_depth_ + 1, 0);
     result_.p_count = P.size();
     result_.q_count = Q.size();
@@ -196,6 +197,8 @@ class DepthFirstSearch {
         if (d < child_q[v].distance) child_q[v] = {d, depth};
       }
     }
+    prefix_moments_[depth + 1] = prefix_moments_[depth];
+    prefix_moments_[depth + 1].add(P_.embedded.col(pair.p), Q_.embedded.col(pair.q));
     const bool correct =
         correct_ != nullptr && (*correct_)[static_cast<std::size_t>(pair.p) * Q_.size() + pair.q];
     correct_along_[depth + 1] = correct_along_[depth] + (correct ? 1 : 0);
@@ -282,14 +285,15 @@ class DepthFirstSearch {
     }
     const NearestJunction* near_p = &near_p_[static_cast<std::size_t>(depth) * P_.size()];
     const NearestJunction* near_q = &near_q_[static_cast<std::size_t>(depth) * Q_.size()];
-    // T4's moments depend on the path only: the last d pairs (or all), summed in path order.
-    RotationMoments moments;
-    if (use_t4) {
-      const int d = options_.t4_all_pairs ? depth : options_.t4_pair_count;
-      for (int i = depth - d; i < depth; ++i) {
-        moments.add(P_.embedded.col(path_[i].p), Q_.embedded.col(path_[i].q));
+    // T4's moments depend on the path only: all its pairs (kept as prefix sums, added in path
+    // order like the reference), or the last d, summed here.
+    RotationMoments last_pairs;
+    if (use_t4 && !options_.t4_all_pairs) {
+      for (int i = depth - options_.t4_pair_count; i < depth; ++i) {
+        last_pairs.add(P_.embedded.col(path_[i].p), Q_.embedded.col(path_[i].q));
       }
     }
+    const RotationMoments& moments = options_.t4_all_pairs ? prefix_moments_[depth] : last_pairs;
     const int end_word = (rank_end + kWordBits - 1) / kWordBits;
     for (int w = first_rank / kWordBits; w < end_word; ++w) {
       Word bits = available[w] & t1[w];
@@ -346,6 +350,7 @@ class DepthFirstSearch {
   BitRows available_, path_ok_;
   std::vector<NearestJunction> near_p_, near_q_;
   std::vector<FeaturePair> path_;
+  std::vector<RotationMoments> prefix_moments_;  // [k]: moments of path_[0, k)
   std::vector<int> correct_along_;
   ElectorsSearchResult result_;
   std::vector<FeaturePair> best_;

@@ -63,6 +63,31 @@ bool is_degenerate(const Eigen::Matrix3d& gram, double tolerance) {
   return !(third > 0.0) || !(gram.determinant() > tolerance * tolerance * third * third * third);
 }
 
+// Sum of the singular values of a 3x3 matrix without an eigen-decomposition (which costs
+// atan2 and sincos). With e1 = sum sigma, e2 = sum sigma_i sigma_j, e3 = sigma1 sigma2 sigma3:
+// tr(A^T A) = e1^2 - 2 e2 and I2(A^T A) = e2^2 - 2 e1 e3, so e1 is the largest root of
+// f(e) = ((e^2 - tr) / 2)^2 - 2 e3 e - I2. Newton from e = sqrt(3 tr) >= e1 decreases
+// monotonically onto it (f is convex and increasing right of the root).
+double nuclear_norm(const Eigen::Matrix3d& a) {
+  const Eigen::Matrix3d m = a.transpose() * a;
+  const double tr = m.trace();
+  if (!(tr > 0.0)) return 0.0;
+  const double i2 = m(0, 0) * m(1, 1) + m(1, 1) * m(2, 2) + m(0, 0) * m(2, 2) - m(0, 1) * m(1, 0) -
+                    m(1, 2) * m(2, 1) - m(0, 2) * m(2, 0);
+  const double e3 = std::abs(a.determinant());
+  double e = std::sqrt(3.0 * tr);
+  for (int iteration = 0; iteration < 64; ++iteration) {
+    const double h = 0.5 * (e * e - tr);
+    const double f = h * h - 2.0 * e3 * e - i2;
+    const double slope = 2.0 * h * e - 2.0 * e3;
+    if (!(slope > 0.0) || !(f > 0.0)) break;
+    const double next = e - f / slope;
+    if (!(next < e)) break;
+    e = next;
+  }
+  return e;
+}
+
 // One direction: A = cross * gram^-1 maps the `from` vectors to the `to` vectors. Returns the
 // exact RD, or a lower bound above epsilon when a bound already rejects.
 double one_direction(const Eigen::Matrix3d& cross, const Eigen::Matrix3d& gram, double epsilon) {
@@ -73,17 +98,10 @@ double one_direction(const Eigen::Matrix3d& cross, const Eigen::Matrix3d& gram, 
   const double bound = std::abs(norm - kSqrt3);      // ||A - R|| >= | ||A|| - ||R|| |
   if (bound > epsilon) return bound;
   const double sign = det < 0.0 ? -1.0 : 1.0;
-  // ||A - s U V^T||_F = ||Sigma - s I||_F: only the singular values and det's sign are needed.
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> ata;
-  ata.computeDirect(a.transpose() * a, Eigen::EigenvaluesOnly);
-  double sum = 0.0;
-  for (int i = 0; i < 3; ++i) {
-    const double sigma = std::sqrt(std::max(0.0, ata.eigenvalues()(i)));
-    sum += (sigma - sign) * (sigma - sign);
-  }
-  return std::sqrt(sum);
+  // ||A - s U V^T||_F^2 = ||Sigma - s I||^2 = ||A||^2 - 2 s sum(sigma) + 3.
+  const double squared = norm * norm - 2.0 * sign * nuclear_norm(a) + 3.0;
+  return std::sqrt(std::max(0.0, squared));
 }
-
 }  // namespace
 
 RotationTest test_rotation_distortion(const RotationMoments& m, const Eigen::Vector3d& cp,

@@ -11,6 +11,8 @@
 #include <filesystem>
 #include <map>
 #include <mutex>
+#include <set>
+#include <stdexcept>
 
 #include "evbatch/eval/report.h"
 #include "evbatch/eval/tables.h"
@@ -18,6 +20,7 @@
 #include "evbatch/pipeline/file_util.h"
 #include "evbatch/pipeline/model_stage.h"
 #include "evbatch/pipeline/pair_stage.h"
+#include "evbatch/pipeline/shard_plan.h"
 #include "evbatch/pipeline/skeleton_io.h"
 
 namespace evbatch::pipeline {
@@ -136,64 +139,95 @@ std::string class_key(const std::string& a, const std::string& b) {
   return a < b ? a + "|" + b : b + "|" + a;
 }
 
-}  // namespace
+ModelOutputs model_outputs(const PreparedModel& m) {
+  ModelOutputs out;
+  out.id = m.spec.id;
+  out.record = model_record(m);
+  out.ok = m.ok;
+  out.failed_stage = m.failed_stage;
+  out.error = m.error;
+  if (!m.ok) return out;
+  FeatureNodes nodes;
+  nodes.skeletal_index = m.features.skeletal_index;
+  nodes.kind = m.features.kind;
+  nodes.junction_count = m.features.junction_count;
+  const json skeleton = {{"id", m.spec.id},
+                         {"skeleton", skeleton_to_json(m.simplified.skeleton)},
+                         {"features", feature_graph_to_json(m.simplified.skeleton, nodes)},
+                         {"labels", m.labels}};
+  out.skeleton_json = skeleton.dump() + "\n";
+  out.skeleton_obj = skeleton_to_obj(m.simplified.skeleton, &nodes);
+  return out;
+}
 
-RunReport run_batch(const RunConfig& config, const RunOptions& options) {
-  const auto run_start = std::chrono::steady_clock::now();
-  const int threads = options.threads > 0 ? options.threads : tbb::info::default_concurrency();
-  tbb::global_control parallelism(tbb::global_control::max_allowed_parallelism, threads);
-  Progress progress(options.quiet);
-  RunReport report;
-  const fs::path out_dir(config.output_dir);
-  const fs::path summary_path = out_dir / "summary.json";
-  report.summary_path = summary_path.string();
+// models.json and skeletons/<id>.{json,obj}: the same files in a run's and in a shard's folder.
+void write_model_exports(const fs::path& out_dir, const std::vector<ModelOutputs>& models) {
+  json records = json::array();
+  for (const ModelOutputs& m : models) {
+    records.push_back(m.record);
+    if (!m.ok) continue;
+    const fs::path base = out_dir / "skeletons" / m.id;
+    write_file_atomic(base.string() + ".json", m.skeleton_json);
+    write_file_atomic(base.string() + ".obj", m.skeleton_obj);
+  }
+  write_file_atomic((out_dir / "models.json").string(), records.dump(1) + "\n");
+}
 
-  // A previous summary must not make a partial run look complete.
+// Clears what a previous run left that must not be mixed with this one's outputs.
+void prepare_output_dir(const fs::path& out_dir, bool resume, const std::vector<std::string>& stale_files) {
   fs::create_directories(out_dir);
-  fs::remove(summary_path);
-  if (!options.resume) {
+  for (const std::string& name : stale_files) fs::remove(out_dir / name);
+  if (!resume) {
     for (const char* sub : {"pairs", "tables", "skeletons"}) fs::remove_all(out_dir / sub);
   } else {
     // A killed run can leave write_file_atomic's temporaries ("<file>.tmp.<pid>.<n>") behind.
     std::vector<fs::path> stale;
-    for (const auto& entry : fs::recursive_directory_iterator(out_dir)) {
-      if (entry.is_regular_file() &&
-          entry.path().filename().string().find(".tmp.") != std::string::npos) {
-        stale.push_back(entry.path());
+    for (auto it = fs::recursive_directory_iterator(out_dir); it != fs::recursive_directory_iterator(); ++it) {
+      if (it->is_directory() && it->path().filename() == "shards") {
+        it.disable_recursion_pending();  // shard folders belong to their own runs
+        continue;
+      }
+      if (it->is_regular_file() && it->path().filename().string().find(".tmp.") != std::string::npos) {
+        stale.push_back(it->path());
       }
     }
     for (const fs::path& path : stale) fs::remove(path);
   }
   fs::create_directories(out_dir / "pairs");
   fs::create_directories(out_dir / "skeletons");
+}
 
+// The flow graph over a subset of the run: `model_indices` are prepared, `pair_indices` (into
+// `all_pairs`) matched, pair files written to <out_dir>/pairs.
+struct PairExecution {
+  std::vector<PreparedModel> models;  // by config index; only model_indices are prepared
+  PairTotals totals;
+  json pair_records = json::array();  // per pair in order: index, ids, ok, fingerprint or error
+  double pairs_stage_wall = 0.0;
+};
+
+PairExecution execute_pairs(const RunConfig& config, const RunOptions& options,
+                            const std::vector<int>& model_indices,
+                            const std::vector<std::pair<int, int>>& all_pairs,
+                            const std::vector<int>& pair_indices, const fs::path& out_dir,
+                            Progress& progress) {
   const SkeletonCache cache(config.cache_dir);
   ModelStageContext context{&config, &cache, options.executable,
                             (fs::path(config.cache_dir) / "tmp").string()};
-  const int model_count = static_cast<int>(config.models.size());
-  const std::vector<std::pair<int, int>> pairs = select_pairs(config);
-  const int pair_count = static_cast<int>(pairs.size());
-  report.models = model_count;
-  report.pairs = pair_count;
-  progress.log("evbatch: " + config.name + ": " + std::to_string(model_count) + " models, " +
-               std::to_string(pair_count) + " pairs, " + std::to_string(threads) + " threads");
+  const int model_count = static_cast<int>(model_indices.size());
+  const int pair_count = static_cast<int>(pair_indices.size());
+  PairExecution run;
+  run.models.resize(config.models.size());
 
-  // pairs_of[m]: the pairs that wait for model m.
-  std::vector<std::vector<int>> pairs_of(model_count);
-  for (int k = 0; k < pair_count; ++k) {
-    pairs_of[pairs[k].first].push_back(k);
-    pairs_of[pairs[k].second].push_back(k);
+  // pairs_of[m]: the pairs (positions in pair_indices) that wait for model m.
+  std::vector<std::vector<int>> pairs_of(config.models.size());
+  for (int s = 0; s < pair_count; ++s) {
+    pairs_of[all_pairs[pair_indices[s]].first].push_back(s);
+    pairs_of[all_pairs[pair_indices[s]].second].push_back(s);
   }
-  std::vector<PreparedModel> models(model_count);
-  std::vector<char> model_done(model_count, 0);
+  auto pair_at = [&](int s) { return all_pairs[pair_indices[s]]; };
+  std::vector<char> model_done(config.models.size(), 0);
   int models_done = 0, pairs_done = 0;
-
-  std::vector<eval::ScoredPair> scored;
-  std::map<int, eval::LevelStats> level_totals;
-  double match_seconds = 0.0;
-  std::int64_t electors_total = 0;
-  int truncated_pairs = 0;
-  json failed_pairs = json::array();
 
   using tbb::flow::unlimited;
   using tbb::flow::serial;
@@ -204,15 +238,15 @@ RunReport run_batch(const RunConfig& config, const RunOptions& options) {
       control.stop();
       return 0;
     }
-    return next_model++;
+    return model_indices[next_model++];
   });
   tbb::flow::function_node<int, int> prepare(graph, unlimited, [&](int m) {
-    models[m] = prepare_model(config.models[m], context);
+    run.models[m] = prepare_model(config.models[m], context);
     return m;
   });
   using ReadyNode = tbb::flow::multifunction_node<int, std::tuple<int>>;
   ReadyNode on_model_ready(graph, serial, [&](int m, ReadyNode::output_ports_type& ports) {
-    const PreparedModel& model = models[m];
+    const PreparedModel& model = run.models[m];
     if (model.cache_problem.size()) progress.error(model.cache_problem + " (recomputed)");
     if (!model.ok) {
       progress.error(model.spec.id + ": " + model.failed_stage + ": " + model.error);
@@ -224,55 +258,45 @@ RunReport run_batch(const RunConfig& config, const RunOptions& options) {
     model_done[m] = 1;
     ++models_done;
     progress.update(models_done, model_count, pairs_done, pair_count);
-    for (int k : pairs_of[m]) {
-      if (model_done[pairs[k].first] && model_done[pairs[k].second]) std::get<0>(ports).try_put(k);
+    for (int s : pairs_of[m]) {
+      if (model_done[pair_at(s).first] && model_done[pair_at(s).second]) std::get<0>(ports).try_put(s);
     }
   });
   std::atomic<bool> pairs_started{false};
   std::chrono::steady_clock::time_point first_pair_start, last_pair_end;
   std::mutex pair_clock_mutex;
-  tbb::flow::function_node<int, PairOutcome> match(graph, unlimited, [&](int k) {
+  tbb::flow::function_node<int, PairOutcome> match(graph, unlimited, [&](int s) {
     {
       std::lock_guard<std::mutex> lock(pair_clock_mutex);
       if (!pairs_started.exchange(true)) first_pair_start = std::chrono::steady_clock::now();
     }
-    const PreparedModel& a = models[pairs[k].first];
-    const PreparedModel& b = models[pairs[k].second];
+    const PreparedModel& a = run.models[pair_at(s).first];
+    const PreparedModel& b = run.models[pair_at(s).second];
     const std::string path = (out_dir / "pairs" / pair_file_name(a.spec.id, b.spec.id)).string();
     PairOutcome outcome;
     if (options.resume && a.ok && b.ok &&
-        load_pair_outcome(path, pair_fingerprint(a, b, config), k, outcome)) {
+        load_pair_outcome(path, pair_fingerprint(a, b, config), s, outcome)) {
       outcome.match_seconds = -1.0;  // marks a resumed pair
       return outcome;
     }
-    return match_pair(k, a, b, config);
+    return match_pair(s, a, b, config);
   });
   tbb::flow::sequencer_node<PairOutcome> in_order(
       graph, [](const PairOutcome& o) { return static_cast<std::size_t>(o.sequence); });
   tbb::flow::function_node<PairOutcome> writer(graph, serial, [&](const PairOutcome& o) {
     ++pairs_done;
     last_pair_end = std::chrono::steady_clock::now();
-    if (!o.ok) {
-      failed_pairs.push_back({{"a", o.a}, {"b", o.b}, {"reason", o.error}});
-    } else {
-      if (o.match_seconds < 0) {
-        ++report.pairs_resumed;
-      } else {
-        write_file_atomic((out_dir / "pairs" / pair_file_name(o.a, o.b)).string(), o.pair_json);
-        match_seconds += o.match_seconds;
-      }
-      ++report.pairs_matched;
-      electors_total += o.electors;
-      truncated_pairs += o.truncated ? 1 : 0;
-      if (o.scored) scored.push_back(o.scored_pair);
-      for (const eval::LevelStats& l : o.levels) {
-        eval::LevelStats& total = level_totals[l.level];
-        total.level = l.level;
-        total.tree_nodes += l.tree_nodes;
-        total.pairs_in_sets += l.pairs_in_sets;
-        total.correct_pairs_in_sets += l.correct_pairs_in_sets;
-      }
+    if (o.ok && o.match_seconds >= 0) {
+      write_file_atomic((out_dir / "pairs" / pair_file_name(o.a, o.b)).string(), o.pair_json);
     }
+    run.totals.add(o);
+    json record = {{"index", pair_indices[o.sequence]}, {"a", o.a}, {"b", o.b}, {"ok", o.ok}};
+    if (o.ok) {
+      record["fingerprint"] = o.fingerprint;
+    } else {
+      record["error"] = o.error;
+    }
+    run.pair_records.push_back(std::move(record));
     progress.update(models_done, model_count, pairs_done, pair_count);
   });
   tbb::flow::make_edge(model_source, prepare);
@@ -283,44 +307,72 @@ RunReport run_batch(const RunConfig& config, const RunOptions& options) {
   model_source.activate();
   graph.wait_for_all();
   progress.finish();
+  if (pairs_started) {
+    run.pairs_stage_wall = std::chrono::duration<double>(last_pair_end - first_pair_start).count();
+  }
+  return run;
+}
+
+}  // namespace
+
+void PairTotals::add(const PairOutcome& o) {
+  if (!o.ok) {
+    failed_pairs.push_back({{"a", o.a}, {"b", o.b}, {"reason", o.error}});
+    return;
+  }
+  if (o.match_seconds < 0) {
+    ++resumed;
+  } else {
+    match_seconds += o.match_seconds;
+  }
+  ++matched;
+  electors += o.electors;
+  truncated += o.truncated ? 1 : 0;
+  if (o.scored) scored.push_back(o.scored_pair);
+  for (const eval::LevelStats& l : o.levels) {
+    eval::LevelStats& total = levels[l.level];
+    total.level = l.level;
+    total.tree_nodes += l.tree_nodes;
+    total.pairs_in_sets += l.pairs_in_sets;
+    total.correct_pairs_in_sets += l.correct_pairs_in_sets;
+  }
+}
+
+RunReport write_run_outputs(const RunConfig& config, const std::string& output_dir,
+                            const std::vector<ModelOutputs>& models, const PairTotals& totals,
+                            const RunFigures& figures, bool quiet) {
+  Progress progress(quiet);
+  RunReport report;
+  const fs::path out_dir(output_dir);
+  const fs::path summary_path = out_dir / "summary.json";
+  report.summary_path = summary_path.string();
+  const int model_count = static_cast<int>(config.models.size());
+  const int pair_count = totals.matched + static_cast<int>(totals.failed_pairs.size());
+  report.models = model_count;
+  report.pairs = pair_count;
+  report.pairs_matched = totals.matched;
+  report.pairs_resumed = totals.resumed;
+  report.extractions = figures.extractions;
+  report.cache_hits = figures.cache_hits;
 
   // Per-model records and skeleton exports (deterministic; no timings).
-  json model_records = json::array();
+  write_model_exports(out_dir, models);
   json failed_models = json::array();
-  double extraction_seconds = 0.0, feature_seconds = 0.0;
-  for (const PreparedModel& m : models) {
-    model_records.push_back(model_record(m));
-    if (!m.ok) {
-      ++report.failed_models;
-      failed_models.push_back({{"id", m.spec.id}, {"stage", m.failed_stage}, {"reason", m.error}});
-      continue;
-    }
-    report.extractions += m.extracted ? 1 : 0;
-    report.cache_hits += m.cache_hit ? 1 : 0;
-    extraction_seconds += m.extraction_seconds;
-    feature_seconds += m.feature_seconds;
-    FeatureNodes nodes;
-    nodes.skeletal_index = m.features.skeletal_index;
-    nodes.kind = m.features.kind;
-    nodes.junction_count = m.features.junction_count;
-    const fs::path base = out_dir / "skeletons" / m.spec.id;
-    json skeleton = {{"id", m.spec.id},
-                     {"skeleton", skeleton_to_json(m.simplified.skeleton)},
-                     {"features", feature_graph_to_json(m.simplified.skeleton, nodes)},
-                     {"labels", m.labels}};
-    write_file_atomic(base.string() + ".json", skeleton.dump() + "\n");
-    write_file_atomic(base.string() + ".obj", skeleton_to_obj(m.simplified.skeleton, &nodes));
+  for (const ModelOutputs& m : models) {
+    if (m.ok) continue;
+    ++report.failed_models;
+    failed_models.push_back({{"id", m.id}, {"stage", m.failed_stage}, {"reason", m.error}});
   }
-  write_file_atomic((out_dir / "models.json").string(), model_records.dump(1) + "\n");
 
   // Tables (deterministic).
+  const std::vector<eval::ScoredPair>& scored = totals.scored;
   std::vector<std::string> ids;
   for (const ModelSpec& m : config.models) ids.push_back(m.id);
   std::vector<std::string> methods = {"electors_voting"};
   if (config.matching.run_best_elector) methods.push_back("best_elector");
   if (config.matching.run_assignment) methods.push_back("assignment");
   std::vector<eval::LevelStats> levels;
-  for (const auto& [level, stats] : level_totals) levels.push_back(stats);
+  for (const auto& [level, stats] : totals.levels) levels.push_back(stats);
   const fs::path tables = out_dir / "tables";
   write_file_atomic((tables / "methods.md").string(), eval::method_table_markdown(scored, methods));
   write_file_atomic((tables / "methods.csv").string(), eval::method_table_csv(scored, methods));
@@ -356,30 +408,22 @@ RunReport run_batch(const RunConfig& config, const RunOptions& options) {
   summary["name"] = config.name;
   summary["scored_pairs"] = main_counts.pairs;
   summary["pairs"] = pair_count;
-  summary["pairs_matched"] = report.pairs_matched;
-  summary["pairs_resumed"] = report.pairs_resumed;
-  summary["failed_pairs"] = failed_pairs;
+  summary["pairs_matched"] = totals.matched;
+  summary["pairs_resumed"] = totals.resumed;
+  summary["failed_pairs"] = totals.failed_pairs;
   summary["models"] = model_count;
   summary["failed_models"] = failed_models;
   summary["methods"] = by_method;
   summary["classes"] = classes;
-  summary["extractions"] = report.extractions;
-  summary["cache_hits"] = report.cache_hits;
-  summary["electors"] = electors_total;
-  summary["truncated_pairs"] = truncated_pairs;
-  summary["threads"] = threads;
-  summary["timings_seconds"] = {{"total", seconds_since(run_start)},
-                                {"extraction", extraction_seconds},
-                                {"features", feature_seconds},
-                                {"matching", match_seconds},
-                                {"pairs_stage_wall",
-                                 pairs_started ? std::chrono::duration<double>(last_pair_end -
-                                                                               first_pair_start)
-                                                     .count()
-                                               : 0.0}};
-  const double pairs_wall = summary["timings_seconds"]["pairs_stage_wall"].get<double>();
+  summary["extractions"] = figures.extractions;
+  summary["cache_hits"] = figures.cache_hits;
+  summary["electors"] = totals.electors;
+  summary["truncated_pairs"] = totals.truncated;
+  summary["threads"] = figures.threads;
+  summary["timings_seconds"] = figures.timings_seconds;
+  const double pairs_wall = figures.timings_seconds.value("pairs_stage_wall", 0.0);
   summary["timings_seconds"]["pairs_per_second"] =
-      pairs_wall > 0 ? json((report.pairs_matched - report.pairs_resumed) / pairs_wall) : json(nullptr);
+      pairs_wall > 0 ? json((totals.matched - totals.resumed) / pairs_wall) : json(nullptr);
   summary["options"] = {{"skeleton", options_to_json(config.skeleton)},
                         {"matching", options_to_json(config.matching)},
                         {"eval", options_to_json(config.eval)}};
@@ -390,7 +434,7 @@ RunReport run_batch(const RunConfig& config, const RunOptions& options) {
   for (const ModelSpec& m : config.models) mesh_paths[m.id] = m.mesh;
   try {
     const eval::ReportResult html = eval::write_html_report(
-        config.output_dir, [&](const std::string& id) -> std::optional<eval::ReportMesh> {
+        out_dir.string(), [&](const std::string& id) -> std::optional<eval::ReportMesh> {
           mesh::TriangleMesh mesh = mesh::read_mesh(mesh_paths.at(id));
           return eval::ReportMesh{std::move(mesh.vertices), std::move(mesh.triangles)};
         });
@@ -404,11 +448,107 @@ RunReport run_batch(const RunConfig& config, const RunOptions& options) {
     std::snprintf(buffer, sizeof buffer, "%.3f", v.value_or(0.0));
     return v ? std::string(buffer) : std::string("-");
   };
-  progress.log("done: " + std::to_string(report.pairs_matched) + "/" + std::to_string(pair_count) +
+  progress.log("done: " + std::to_string(totals.matched) + "/" + std::to_string(pair_count) +
                " pairs, precision " + show(main_counts.counts.precision()) + ", recall " +
                show(main_counts.counts.recall()) + "; " + std::to_string(report.failed_models) +
                " failed models; " + summary_path.string());
   report.exit_code = (model_count > 0 && report.failed_models == model_count) ? 3 : 0;
+  return report;
+}
+
+RunReport run_batch(const RunConfig& config, const RunOptions& options) {
+  const auto run_start = std::chrono::steady_clock::now();
+  const int threads = options.threads > 0 ? options.threads : tbb::info::default_concurrency();
+  tbb::global_control parallelism(tbb::global_control::max_allowed_parallelism, threads);
+  Progress progress(options.quiet);
+  const bool sharded = options.shard_count > 0;
+  if (sharded && (options.shard < 1 || options.shard > options.shard_count)) {
+    throw std::invalid_argument("shard " + std::to_string(options.shard) + " of " +
+                                std::to_string(options.shard_count) + " does not exist");
+  }
+
+  const std::vector<std::pair<int, int>> all_pairs = select_pairs(config);
+  std::vector<int> model_indices, pair_indices;
+  if (sharded) {
+    const ShardPlan plan = plan_shards(config, all_pairs, {options.shard_count});
+    model_indices = plan.shards[options.shard - 1].models;
+    pair_indices = plan.shards[options.shard - 1].pairs;
+  } else {
+    for (int m = 0; m < static_cast<int>(config.models.size()); ++m) model_indices.push_back(m);
+    for (int k = 0; k < static_cast<int>(all_pairs.size()); ++k) pair_indices.push_back(k);
+  }
+  const fs::path out_dir =
+      sharded ? fs::path(shard_dir(config.output_dir, options.shard, options.shard_count))
+              : fs::path(config.output_dir);
+  // A previous summary (or shard manifest) must not make a partial run look complete.
+  prepare_output_dir(out_dir, options.resume,
+                     sharded ? std::vector<std::string>{"shard.json", "models.json"}
+                             : std::vector<std::string>{"summary.json"});
+  progress.log("evbatch: " + config.name +
+               (sharded ? " shard " + std::to_string(options.shard) + "/" +
+                              std::to_string(options.shard_count)
+                        : std::string()) +
+               ": " + std::to_string(model_indices.size()) + " models, " +
+               std::to_string(pair_indices.size()) + " pairs, " + std::to_string(threads) +
+               " threads");
+
+  PairExecution run =
+      execute_pairs(config, options, model_indices, all_pairs, pair_indices, out_dir, progress);
+
+  std::vector<ModelOutputs> outputs;
+  RunFigures figures;
+  figures.threads = threads;
+  double extraction_seconds = 0.0, feature_seconds = 0.0;
+  json model_figures = json::array();
+  for (int m : model_indices) {
+    const PreparedModel& model = run.models[m];
+    outputs.push_back(model_outputs(model));
+    figures.extractions += model.extracted ? 1 : 0;
+    figures.cache_hits += model.cache_hit ? 1 : 0;
+    extraction_seconds += model.extraction_seconds;
+    feature_seconds += model.feature_seconds;
+    model_figures.push_back({{"id", model.spec.id},
+                             {"extracted", model.extracted},
+                             {"cache_hit", model.cache_hit},
+                             {"extraction_seconds", model.extraction_seconds},
+                             {"feature_seconds", model.feature_seconds}});
+  }
+  figures.timings_seconds = {{"total", seconds_since(run_start)},
+                             {"extraction", extraction_seconds},
+                             {"features", feature_seconds},
+                             {"matching", run.totals.match_seconds},
+                             {"pairs_stage_wall", run.pairs_stage_wall}};
+  if (!sharded) {
+    return write_run_outputs(config, config.output_dir, outputs, run.totals, figures, options.quiet);
+  }
+
+  // A shard: its model exports and pair files, then shard.json (last: it marks the shard done).
+  write_model_exports(out_dir, outputs);
+  RunReport report;
+  report.models = static_cast<int>(model_indices.size());
+  report.pairs = static_cast<int>(pair_indices.size());
+  report.pairs_matched = run.totals.matched;
+  report.pairs_resumed = run.totals.resumed;
+  report.extractions = figures.extractions;
+  report.cache_hits = figures.cache_hits;
+  for (const ModelOutputs& m : outputs) report.failed_models += m.ok ? 0 : 1;
+  figures.timings_seconds["total"] = seconds_since(run_start);
+  const json manifest = {{"format", "evbatch.shard"},
+                         {"version", 1},
+                         {"name", config.name},
+                         {"shard", options.shard},
+                         {"shards", options.shard_count},
+                         {"config_fingerprint", config_fingerprint(config, options.shard_count)},
+                         {"models", model_figures},
+                         {"pairs", run.pair_records},
+                         {"threads", threads},
+                         {"timings_seconds", figures.timings_seconds}};
+  report.summary_path = (out_dir / "shard.json").string();
+  write_file_atomic(report.summary_path, manifest.dump(1) + "\n");
+  progress.log("done: shard " + std::to_string(options.shard) + "/" +
+               std::to_string(options.shard_count) + ": " + std::to_string(run.totals.matched) +
+               "/" + std::to_string(report.pairs) + " pairs; " + report.summary_path);
+  report.exit_code = (report.models > 0 && report.failed_models == report.models) ? 3 : 0;
   return report;
 }
 

@@ -11,7 +11,9 @@
 #include "evbatch/pipeline/batch_run.h"
 #include "evbatch/pipeline/extract_worker.h"
 #include "evbatch/pipeline/file_util.h"
+#include "evbatch/pipeline/shard_plan.h"
 #include "evbatch/pipeline/skeleton_io.h"
+#include "evbatch/pipeline/tag_command.h"
 
 #ifndef EVBATCH_VERSION
 #define EVBATCH_VERSION "0.0.0"
@@ -83,6 +85,18 @@ int run_command_line(int argc, char** argv) {
   app.add_option("--cache", cache_dir, "skeleton cache folder (overrides the config's cache_dir)");
   app.add_flag("--resume", resume, "finish an interrupted run, reusing its pair results");
   app.add_flag("--quiet", quiet, "print only errors");
+  std::string shard_spec;
+  app.add_option("--shard", shard_spec,
+                 "run only shard K of N (K/N) into <output_dir>/shards/K-of-N (docs/cluster.md)");
+
+  CLI::App* merge_cmd = app.add_subcommand("merge", "combine shards 1/N..N/N into one run's outputs");
+  std::string merge_config, merge_out;
+  int merge_shards = 0;
+  merge_cmd->add_option("--config", merge_config, "the run configuration the shards ran")->check(CLI::ExistingFile);
+  merge_cmd->add_option("--out", merge_out, "output folder holding shards/ (overrides output_dir)");
+  merge_cmd->add_option("--shards", merge_shards, "N (default: the one N found under shards/)")
+      ->check(CLI::PositiveNumber);
+  merge_cmd->add_flag("--quiet", quiet, "print only errors");
 
   CLI::App* skeleton_cmd = app.add_subcommand("skeleton", "extract one mesh's skeleton and export it");
   std::string skeleton_mesh, skeleton_json, skeleton_obj, skeleton_config;
@@ -101,6 +115,8 @@ int run_command_line(int argc, char** argv) {
   match_cmd->add_option("--require", required_pairs,
                         "feature pair P:Q (feature indices) that every elector must contain (§6)");
 
+  const std::unique_ptr<TagCommands> tag_commands = add_tag_commands(app);  // §7 (tag_command.h)
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -109,6 +125,7 @@ int run_command_line(int argc, char** argv) {
 
   try {
     const std::string executable = current_executable();
+    if (tag_commands->selected()) return run_tag_commands(*tag_commands, executable);
     if (*skeleton_cmd) {
       const DirectOptions options = direct_options(skeleton_config);
       const DirectModel model = prepare_direct(skeleton_mesh, options.skeleton, executable);
@@ -148,6 +165,17 @@ int run_command_line(int argc, char** argv) {
       if (!match_out.empty()) write_file_atomic(match_out, out.dump(1) + "\n");
       return 0;
     }
+    if (*merge_cmd) {
+      if (merge_config.empty()) merge_config = config_path;
+      if (merge_out.empty()) merge_out = out_dir;
+      if (merge_config.empty()) {
+        std::fprintf(stderr, "error: merge: --config FILE is required\n");
+        return 2;
+      }
+      RunConfig config = load_config(merge_config);
+      if (!merge_out.empty()) config.output_dir = fs::absolute(merge_out).lexically_normal().string();
+      return run_merge(config, {merge_shards, quiet}).exit_code;
+    }
     if (config_path.empty()) {
       std::fprintf(stderr, "error: --config FILE is required (or a subcommand); see --help\n");
       return 2;
@@ -160,6 +188,14 @@ int run_command_line(int argc, char** argv) {
     run_options.resume = resume;
     run_options.quiet = quiet;
     run_options.executable = executable;
+    if (!shard_spec.empty()) {
+      try {
+        std::tie(run_options.shard, run_options.shard_count) = parse_shard_spec(shard_spec);
+      } catch (const std::invalid_argument& e) {
+        std::fprintf(stderr, "error: %s\n", e.what());
+        return 2;
+      }
+    }
     return run_batch(config, run_options).exit_code;
   } catch (const ConfigError& e) {
     std::fprintf(stderr, "error: %s\n", e.what());

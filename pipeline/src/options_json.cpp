@@ -55,6 +55,7 @@ void describe(V& v, FeatureGraphOptions& o) {
   v.object("mds", o.mds);
   v("embed_all_skeletal_nodes", o.embed_all_skeletal_nodes);
   v("pose_normalise", o.pose_normalise);
+  v("geodesic_weight", o.geodesic_weight);
 }
 template <class V>
 void describe(V& v, SkeletonStageOptions& o) {
@@ -68,6 +69,7 @@ template <class V>
 void describe(V& v, ElectorsSearchOptions& o) {
   v("epsilon_c", o.epsilon_c);
   v("epsilon_rd", o.epsilon_rd);
+  v("epsilon_path_radius", o.epsilon_path_radius);
   v("t4_pair_count", o.t4_pair_count);
   v("t2_from_level", o.t2_from_level);
   v("t4_from_level", o.t4_from_level);

@@ -4,6 +4,9 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <random>
+
+#include <Eigen/SVD>
 
 namespace evbatch {
 namespace {
@@ -90,7 +93,8 @@ TEST(PruningTests, T4KeepsARotationRejectsAFlip) {
   const FeatureGraph P = hand_graph(1, c, L, x);
   const FeatureGraph Q = hand_graph(1, c, L, rotated);
   const std::vector<FeaturePair> set = {{0, 0}, {1, 1}, {2, 2}, {3, 3}};
-  EXPECT_NEAR(rotation_distortion(P, Q, set, {4, 4}, 3), 0.0, 1e-9);
+  // RD = sqrt(||A||^2 - 2 sum sigma + 3) loses half the digits near 0 (cancellation): ~1e-8.
+  EXPECT_NEAR(rotation_distortion(P, Q, set, {4, 4}, 3), 0.0, 1e-6);
   // Swap two nodes (a "switched legs" set): far from a rotation.
   const std::vector<FeaturePair> swapped = {{0, 0}, {1, 2}, {2, 1}, {3, 3}};
   EXPECT_GT(rotation_distortion(P, Q, swapped, {4, 4}, 3), 1.0);
@@ -102,6 +106,25 @@ TEST(PruningTests, T4KeepsARotationRejectsAFlip) {
   // A uniform scale of 1.3 costs |1.3 - 1| sqrt(3) one way and |1/1.3 - 1| sqrt(3) the other.
   const FeatureGraph S = hand_graph(1, c, L, 1.3 * x);
   EXPECT_NEAR(rotation_distortion(P, S, set, {4, 4}, 3), 0.3 * std::sqrt(3.0), 1e-9);
+}
+
+TEST(PruningTests, T4DistortionEqualsThePolarDecompositionDefinition) {
+  // RD computed from moments and singular-value invariants equals ||A - R||_F with R from an
+  // explicit SVD (negated when det R = -1), on random configurations.
+  std::mt19937 rng(5);
+  std::normal_distribution<double> n(0.0, 1.0);
+  for (int trial = 0; trial < 200; ++trial) {
+    Eigen::Matrix3Xd from(3, 3 + trial % 4), to(3, 3 + trial % 4);
+    for (int i = 0; i < from.size(); ++i) from.data()[i] = n(rng);
+    const Eigen::Matrix3d mix = Eigen::Matrix3d::Identity() + 0.4 * Eigen::Matrix3d::Random();
+    to = mix * from;
+    for (int i = 0; i < to.size(); ++i) to.data()[i] += 0.1 * n(rng);
+    const Eigen::Matrix3d a = (to * from.transpose()) * (from * from.transpose()).inverse();
+    Eigen::JacobiSVD<Eigen::Matrix3d> svd(a, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    Eigen::Matrix3d r = svd.matrixU() * svd.matrixV().transpose();
+    if (r.determinant() < 0) r = -r;
+    EXPECT_NEAR(one_sided_rotation_distortion(from, to), (a - r).norm(), 1e-9) << "trial " << trial;
+  }
 }
 
 TEST(PruningTests, T4DegenerateConfigurationIsInfinite) {

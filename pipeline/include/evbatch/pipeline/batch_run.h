@@ -3,11 +3,20 @@
 // compute nodes, a sequencer, a serial writer). Models are prepared in parallel; a pair is
 // matched as soon as both its models are ready; results reach the writer in pair order, so every
 // output file is byte-identical for any thread count.
+//
+// The same job split over N processes (docs/cluster.md): `--shard K/N` runs the pairs of shard K
+// (shard_plan.h) into <output_dir>/shards/K-of-N/, and run_merge() combines the N shard results
+// into exactly the outputs of a single run. Both end in write_run_outputs().
 
-#include <functional>
+#include <cstdint>
+#include <map>
+#include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
+#include "evbatch/eval/tables.h"
 #include "evbatch/pipeline/config.h"
+#include "evbatch/pipeline/pair_stage.h"
 
 namespace evbatch::pipeline {
 
@@ -16,6 +25,13 @@ struct RunOptions {
   bool resume = false;    // reuse pair files of an interrupted run with the same inputs
   bool quiet = false;     // no progress, only errors
   std::string executable; // evbatch itself, for the extraction child processes
+  int shard = 0;          // K of `--shard K/N` (1..N); 0: the whole run
+  int shard_count = 0;    // N of `--shard K/N`; 0: the whole run
+};
+
+struct MergeOptions {
+  int shard_count = 0;  // N; 0: the one N found under <output_dir>/shards
+  bool quiet = false;   // no progress, only errors
 };
 
 struct RunReport {
@@ -27,9 +43,53 @@ struct RunReport {
   int pairs_resumed = 0;
   int extractions = 0;
   int cache_hits = 0;
-  std::string summary_path;
+  std::string summary_path;  // summary.json, or shard.json for a shard
 };
 
 [[nodiscard]] RunReport run_batch(const RunConfig& config, const RunOptions& options);
+
+// Combines <output_dir>/shards/K-of-N (K = 1..N) into <output_dir>. Throws std::runtime_error
+// naming the shard (and file) when a shard is missing, incomplete, or made from another config.
+[[nodiscard]] RunReport run_merge(const RunConfig& config, const MergeOptions& options);
+
+// --- The final output writing shared by the single run and the merge. ---
+
+// What the outputs need of one model: what a run has in memory, or a merge reads from a shard.
+struct ModelOutputs {
+  std::string id;
+  nlohmann::json record;      // its models.json entry
+  bool ok = false;
+  std::string failed_stage;   // when !ok
+  std::string error;          // when !ok
+  std::string skeleton_json;  // skeletons/<id>.json (when ok)
+  std::string skeleton_obj;   // skeletons/<id>.obj (when ok)
+};
+
+// The pair results folded in pair order (the writer's running totals).
+struct PairTotals {
+  std::vector<eval::ScoredPair> scored;
+  std::map<int, eval::LevelStats> levels;  // by level
+  nlohmann::json failed_pairs = nlohmann::json::array();
+  int matched = 0;
+  int resumed = 0;
+  double match_seconds = 0.0;  // matching time of the pairs computed (not resumed)
+  std::int64_t electors = 0;
+  int truncated = 0;
+  void add(const PairOutcome& outcome);  // outcome.match_seconds < 0 marks a resumed pair
+};
+
+// The figures of summary.json that describe the execution, not the results.
+struct RunFigures {
+  int threads = 0;
+  int extractions = 0;
+  int cache_hits = 0;
+  nlohmann::json timings_seconds = nlohmann::json::object();
+};
+
+// Writes models.json, skeletons/, tables/, summary.json (last but the report) and report/ into
+// `output_dir`. `models` in config order. Returns the counts of a RunReport.
+RunReport write_run_outputs(const RunConfig& config, const std::string& output_dir,
+                            const std::vector<ModelOutputs>& models, const PairTotals& totals,
+                            const RunFigures& figures, bool quiet);
 
 }  // namespace evbatch::pipeline

@@ -1,0 +1,207 @@
+// `evbatch merge`: the N shard results of `--shard K/N` combined into the outputs of one run.
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <regex>
+#include <set>
+#include <stdexcept>
+
+#include "evbatch/pipeline/batch_run.h"
+#include "evbatch/pipeline/file_util.h"
+#include "evbatch/pipeline/shard_plan.h"
+
+namespace evbatch::pipeline {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+std::string shard_name(int k, int n) { return "shard " + std::to_string(k) + "/" + std::to_string(n); }
+
+// The one N of the K-of-N folders under `root`, or an error saying what was found.
+int discover_shard_count(const fs::path& root) {
+  std::set<int> counts;
+  const std::regex pattern("([0-9]+)-of-([0-9]+)");
+  std::error_code error;
+  for (fs::directory_iterator it(root, error), end; !error && it != end; it.increment(error)) {
+    std::smatch match;
+    const std::string name = it->path().filename().string();
+    if (it->is_directory() && std::regex_match(name, match, pattern)) counts.insert(std::stoi(match[2]));
+  }
+  if (counts.empty()) {
+    throw std::runtime_error("no shard results under " + root.string() +
+                             " (run evbatch --config CONFIG --shard K/N for K = 1..N first)");
+  }
+  if (counts.size() > 1) {
+    std::string found;
+    for (int n : counts) found += (found.empty() ? "" : ", ") + std::to_string(n);
+    throw std::runtime_error(root.string() + " holds shards of several runs (N = " + found +
+                             "): pass --shards N");
+  }
+  return *counts.begin();
+}
+
+json read_json_file(const fs::path& path, const std::string& who) {
+  try {
+    return json::parse(read_file(path.string()));
+  } catch (const json::parse_error& e) {
+    throw std::runtime_error(who + ": " + path.string() + ": invalid JSON: " + e.what());
+  }
+}
+
+}  // namespace
+
+RunReport run_merge(const RunConfig& config, const MergeOptions& options) {
+  const auto merge_start = std::chrono::steady_clock::now();
+  const fs::path out_dir(config.output_dir);
+  const fs::path shards_root = out_dir / "shards";
+  const int n = options.shard_count > 0 ? options.shard_count : discover_shard_count(shards_root);
+  const std::string fingerprint = config_fingerprint(config, n);
+  const std::vector<std::pair<int, int>> all_pairs = select_pairs(config);
+  const ShardPlan plan = plan_shards(config, all_pairs, {n});
+
+  // Check every shard before touching the outputs: a missing or foreign shard changes nothing.
+  std::vector<json> manifests(n);
+  std::vector<std::string> missing;
+  for (int k = 1; k <= n; ++k) {
+    const fs::path manifest = fs::path(shard_dir(config.output_dir, k, n)) / "shard.json";
+    if (!fs::is_regular_file(manifest)) {
+      missing.push_back(shard_name(k, n) + " (" + manifest.string() +
+                        (fs::is_directory(manifest.parent_path()) ? " absent: the shard did not finish)"
+                                                                  : " absent: the shard never ran)"));
+      continue;
+    }
+    json& m = manifests[k - 1] = read_json_file(manifest, shard_name(k, n));
+    if (m.value("format", "") != "evbatch.shard" || m.value("version", 0) != 1 ||
+        m.value("shard", 0) != k || m.value("shards", 0) != n) {
+      throw std::runtime_error(shard_name(k, n) + ": " + manifest.string() +
+                               " is not the manifest of " + shard_name(k, n));
+    }
+    if (m.value("config_fingerprint", "") != fingerprint) {
+      throw std::runtime_error(shard_name(k, n) + ": " + manifest.string() +
+                               " was made from another config or other options than " +
+                               config.source + " (rerun the shard)");
+    }
+    std::vector<int> indices;
+    for (const json& p : m.at("pairs")) indices.push_back(p.at("index").get<int>());
+    if (indices != plan.shards[k - 1].pairs) {
+      throw std::runtime_error(shard_name(k, n) + ": " + manifest.string() +
+                               " lists other pairs than the shard plan (mesh files changed "
+                               "since the shard ran?)");
+    }
+  }
+  if (!missing.empty()) {
+    std::string text = std::to_string(missing.size()) + " of " + std::to_string(n) +
+                       " shards missing or incomplete:";
+    for (const std::string& m : missing) text += "\n  " + m;
+    throw std::runtime_error(text);
+  }
+
+  // Pair outcomes, in the run's pair order, from the shards' pair files.
+  std::vector<PairOutcome> outcomes(all_pairs.size());
+  RunFigures figures;
+  double extraction = 0, features = 0, matching = 0, pairs_wall_max = 0, shard_total_max = 0;
+  for (int k = 1; k <= n; ++k) {
+    const fs::path dir = shard_dir(config.output_dir, k, n);
+    const json& m = manifests[k - 1];
+    for (const json& p : m.at("pairs")) {
+      const int index = p.at("index").get<int>();
+      PairOutcome& o = outcomes[index];
+      if (p.at("ok").get<bool>()) {
+        const fs::path file = dir / "pairs" / pair_file_name(p.at("a").get<std::string>(), p.at("b").get<std::string>());
+        if (!load_pair_outcome(file.string(), p.at("fingerprint").get<std::string>(), index, o)) {
+          throw std::runtime_error(shard_name(k, n) + ": " + file.string() +
+                                   " is missing, unreadable or not the pair its shard.json names");
+        }
+      } else {
+        o.sequence = index;
+        o.a = p.at("a").get<std::string>();
+        o.b = p.at("b").get<std::string>();
+        o.error = p.at("error").get<std::string>();
+      }
+    }
+    for (const json& model : m.at("models")) {
+      figures.extractions += model.at("extracted").get<bool>() ? 1 : 0;
+      figures.cache_hits += model.at("cache_hit").get<bool>() ? 1 : 0;
+    }
+    const json& t = m.at("timings_seconds");
+    extraction += t.value("extraction", 0.0);
+    features += t.value("features", 0.0);
+    matching += t.value("matching", 0.0);
+    pairs_wall_max = std::max(pairs_wall_max, t.value("pairs_stage_wall", 0.0));
+    shard_total_max = std::max(shard_total_max, t.value("total", 0.0));
+    figures.threads = std::max(figures.threads, m.value("threads", 0));
+  }
+
+  // Model outputs: each model from the first shard that prepared it.
+  std::vector<ModelOutputs> models(config.models.size());
+  std::vector<char> found(config.models.size(), 0);
+  std::map<std::string, int> index_of;
+  for (int i = 0; i < static_cast<int>(config.models.size()); ++i) index_of[config.models[i].id] = i;
+  for (int k = 1; k <= n; ++k) {
+    const fs::path dir = shard_dir(config.output_dir, k, n);
+    const fs::path records_path = dir / "models.json";
+    const json records = read_json_file(records_path, shard_name(k, n));
+    for (const json& record : records) {
+      const std::string id = record.at("id").get<std::string>();
+      const auto at = index_of.find(id);
+      if (at == index_of.end()) {
+        throw std::runtime_error(shard_name(k, n) + ": " + records_path.string() +
+                                 ": model '" + id + "' is not in " + config.source);
+      }
+      if (found[at->second]) {
+        if (record != models[at->second].record && !options.quiet) {
+          std::fprintf(stderr, "warning: %s: model %s differs from an earlier shard's; using the earlier\n",
+                       shard_name(k, n).c_str(), id.c_str());
+        }
+        continue;
+      }
+      ModelOutputs& out = models[at->second];
+      out.id = id;
+      out.record = record;
+      out.ok = record.at("ok").get<bool>();
+      if (out.ok) {
+        const fs::path base = dir / "skeletons" / id;
+        out.skeleton_json = read_file(base.string() + ".json");
+        out.skeleton_obj = read_file(base.string() + ".obj");
+      } else {
+        out.failed_stage = record.value("stage", "");
+        out.error = record.value("reason", "");
+      }
+      found[at->second] = 1;
+    }
+  }
+  for (std::size_t i = 0; i < found.size(); ++i) {
+    if (!found[i]) {
+      throw std::runtime_error("no shard holds model '" + config.models[i].id + "' (shard folders " +
+                               shards_root.string() + " edited?)");
+    }
+  }
+
+  // The outputs: pair files as the shards wrote them, then what a single run writes.
+  fs::create_directories(out_dir);
+  fs::remove(out_dir / "summary.json");
+  for (const char* sub : {"pairs", "tables", "skeletons"}) fs::remove_all(out_dir / sub);
+  fs::create_directories(out_dir / "pairs");
+  PairTotals totals;
+  for (const PairOutcome& o : outcomes) {
+    if (o.ok) write_file_atomic((out_dir / "pairs" / pair_file_name(o.a, o.b)).string(), o.pair_json);
+    totals.add(o);
+  }
+  figures.timings_seconds = {{"total", std::chrono::duration<double>(std::chrono::steady_clock::now() - merge_start).count()},
+                             {"extraction", extraction},
+                             {"features", features},
+                             {"matching", matching},
+                             {"pairs_stage_wall", pairs_wall_max},
+                             {"shard_total_max", shard_total_max}};
+  if (!options.quiet) {
+    std::fprintf(stderr, "evbatch merge: %s: %d shards, %zu models, %zu pairs\n", config.name.c_str(), n,
+                 config.models.size(), all_pairs.size());
+  }
+  return write_run_outputs(config, config.output_dir, models, totals, figures, options.quiet);
+}
+
+}  // namespace evbatch::pipeline
