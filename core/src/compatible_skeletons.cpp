@@ -3,11 +3,11 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <tuple>
 #include <map>
 #include <set>
 #include <stdexcept>
 #include <string>
+#include <tuple>
 
 #include "evbatch/core/skeletal_geodesics.h"
 
@@ -26,22 +26,24 @@ struct Side {
   std::vector<ShortestPathTree> trees;
 };
 
-Side make_side(const SkeletonGraph& graph, const std::vector<int>& matched_nodes, const char* name) {
+Side make_side(const SkeletonGraph& graph, const std::vector<int>& matched_nodes,
+               const char* name) {
   Side side;
   side.graph = &graph;
   side.match_of_node.assign(graph.node_count(), -1);
   for (std::size_t i = 0; i < matched_nodes.size(); ++i) {
     const int node = matched_nodes[i];
     if (node < 0 || node >= graph.node_count()) {
-      throw std::invalid_argument(std::string("compatible_skeletons.h: match ") + std::to_string(i) +
-                                  " names node " + std::to_string(node) + " of skeleton " + name +
-                                  ", which has " + std::to_string(graph.node_count()) + " nodes");
+      throw std::invalid_argument(std::string("compatible_skeletons.h: match ") +
+                                  std::to_string(i) + " names node " + std::to_string(node) +
+                                  " of skeleton " + name + ", which has " +
+                                  std::to_string(graph.node_count()) + " nodes");
     }
     if (side.match_of_node[node] != -1) {
-      throw std::invalid_argument(std::string("compatible_skeletons.h: node ") + std::to_string(node) +
-                                  " of skeleton " + name + " is matched twice (matches " +
-                                  std::to_string(side.match_of_node[node]) + " and " +
-                                  std::to_string(i) + ")");
+      throw std::invalid_argument(
+          std::string("compatible_skeletons.h: node ") + std::to_string(node) + " of skeleton " +
+          name + " is matched twice (matches " + std::to_string(side.match_of_node[node]) +
+          " and " + std::to_string(i) + ")");
     }
     side.match_of_node[node] = static_cast<int>(i);
   }
@@ -77,8 +79,8 @@ double polyline_length(const SkeletonGraph& graph, const std::vector<int>& nodes
 
 struct Segment {
   std::vector<int> nodes;
-  int owner = -1;   // lowest kept pair in the signature; the segment is oriented along its path
-  int offset = 0;   // index of the first node along the owner's path
+  int owner = -1;  // lowest kept pair in the signature; the segment is oriented along its path
+  int offset = 0;  // index of the first node along the owner's path
 };
 
 struct Segmentation {
@@ -87,8 +89,8 @@ struct Segmentation {
 };
 
 // Step 3 on one side for the active kept pairs (ascending).
-Segmentation segment_paths(const std::vector<std::vector<int>>& paths, const std::vector<int>& active,
-                           const std::vector<int>& match_of_node) {
+Segmentation segment_paths(const std::vector<std::vector<int>>& paths,
+                           const std::vector<int>& active, const std::vector<int>& match_of_node) {
   std::map<EdgeKey, Signature> signature;
   for (const int k : active) {
     const auto& p = paths[k];
@@ -109,7 +111,8 @@ Segmentation segment_paths(const std::vector<std::vector<int>>& paths, const std
       bool is_break = idx + 1 == p.size() || match_of_node[v] != -1;
       if (!is_break) {
         const bool branches = union_degree[v] >= 3;
-        const bool changes = signature[edge_key(p[idx - 1], v)] != signature[edge_key(v, p[idx + 1])];
+        const bool changes =
+            signature[edge_key(p[idx - 1], v)] != signature[edge_key(v, p[idx + 1])];
         if (branches || changes) {
           is_break = true;
           branching.insert(v);
@@ -139,9 +142,9 @@ bool same_ends(const Segment& x, const Segment& y, const Side& a, const Side& b)
 
 }  // namespace
 
-CompatibleSkeletonsResult build_compatible_skeletons(const SkeletonGraph& a, const SkeletonGraph& b,
-                                                     const std::vector<std::pair<int, int>>& matches,
-                                                     const CompatibleSkeletonsOptions& options) {
+CompatibleSkeletonsResult build_compatible_skeletons(
+    const SkeletonGraph& a, const SkeletonGraph& b, const std::vector<std::pair<int, int>>& matches,
+    const CompatibleSkeletonsOptions& options) {
   const auto start_time = std::chrono::steady_clock::now();
   a.validate();
   b.validate();
@@ -235,7 +238,8 @@ CompatibleSkeletonsResult build_compatible_skeletons(const SkeletonGraph& a, con
         }
         // Order: by owner pair, then along its path.
         std::sort(ordered.begin(), ordered.end(), [](const auto& x, const auto& y) {
-          return std::tie(std::get<0>(x), std::get<1>(x)) < std::tie(std::get<0>(y), std::get<1>(y));
+          return std::tie(std::get<0>(x), std::get<1>(x)) <
+                 std::tie(std::get<0>(y), std::get<1>(y));
         });
         for (auto& entry : ordered) result.paths.push_back(std::move(std::get<2>(entry)));
         break;

@@ -9,7 +9,8 @@ namespace evbatch::eval {
 TaggingResult tag_features(int feature_count,
                            const std::vector<std::vector<std::string>>& training_tags,
                            const TaggingOptions& options) {
-  if (feature_count < 0) throw std::invalid_argument("tagging.h tag_features: negative feature count");
+  if (feature_count < 0)
+    throw std::invalid_argument("tagging.h tag_features: negative feature count");
   for (std::size_t t = 0; t < training_tags.size(); ++t) {
     if (static_cast<int>(training_tags[t].size()) != feature_count) {
       throw std::invalid_argument("tagging.h tag_features: training answer " + std::to_string(t) +
@@ -73,11 +74,12 @@ double TaggingScore::precision() const {
   return decided > 0 ? static_cast<double>(labelled.correct) / decided : -1.0;
 }
 
-TaggingScore score_tagging(const TaggingResult& tagging, const std::vector<std::string>& own_labels) {
+TaggingScore score_tagging(const TaggingResult& tagging,
+                           const std::vector<std::string>& own_labels) {
   if (tagging.features.size() != own_labels.size()) {
-    throw std::invalid_argument("tagging.h score_tagging: " + std::to_string(tagging.features.size()) +
-                                " tagged features but " + std::to_string(own_labels.size()) +
-                                " labels");
+    throw std::invalid_argument(
+        "tagging.h score_tagging: " + std::to_string(tagging.features.size()) +
+        " tagged features but " + std::to_string(own_labels.size()) + " labels");
   }
   TaggingScore score;
   for (std::size_t f = 0; f < own_labels.size(); ++f) {

@@ -32,11 +32,13 @@ const char* kind_name(FeatureKind kind) {
 
 json counts_json(const eval::TagCounts& c) {
   const long decided = c.correct + c.wrong;
-  return {{"correct", c.correct},
-          {"wrong", c.wrong},
-          {"uncertain", c.uncertain},
-          {"accuracy", c.total() > 0 ? json(static_cast<double>(c.correct) / c.total()) : json(nullptr)},
-          {"precision", decided > 0 ? json(static_cast<double>(c.correct) / decided) : json(nullptr)}};
+  return {
+      {"correct", c.correct},
+      {"wrong", c.wrong},
+      {"uncertain", c.uncertain},
+      {"accuracy",
+       c.total() > 0 ? json(static_cast<double>(c.correct) / c.total()) : json(nullptr)},
+      {"precision", decided > 0 ? json(static_cast<double>(c.correct) / decided) : json(nullptr)}};
 }
 
 json score_json(const eval::TaggingScore& s) {
@@ -215,7 +217,9 @@ int run_leave_one_out(const TagCommandArguments& args) {
       RunModel& m = models[id];
       m.id = id;
       m.model_class = record.value("class", "");
-      m.labels = json::parse(read_file(skeleton_file.string())).at("labels").get<std::vector<std::string>>();
+      m.labels = json::parse(read_file(skeleton_file.string()))
+                     .at("labels")
+                     .get<std::vector<std::string>>();
     }
   }
   int used_pairs = 0, skipped_class = 0;
@@ -310,8 +314,9 @@ int run_leave_one_out(const TagCommandArguments& args) {
     classes[name] = score_json(score);
     const eval::TagCounts& c = score.labelled;
     const std::string ratios = ratio_text(score.accuracy()) + " | " + ratio_text(score.precision());
-    class_table += "| " + name + " | " + std::to_string(c.correct) + " | " + std::to_string(c.wrong) +
-                   " | " + std::to_string(c.uncertain) + " | " + ratios + " |\n";
+    class_table += "| " + name + " | " + std::to_string(c.correct) + " | " +
+                   std::to_string(c.wrong) + " | " + std::to_string(c.uncertain) + " | " + ratios +
+                   " |\n";
   }
   const json summary = {{"format", "evbatch.tagging_leave_one_out"},
                         {"version", 1},
@@ -368,7 +373,8 @@ std::string paths_obj(const SkeletonGraph& g, const std::vector<CompatiblePath>&
   }
   for (std::size_t i = 0; i < paths.size(); ++i) {
     out += "o path_" + std::to_string(i) + "\nl";
-    for (const int v : side_a ? paths[i].nodes_a : paths[i].nodes_b) out += " " + std::to_string(v + 1);
+    for (const int v : side_a ? paths[i].nodes_a : paths[i].nodes_b)
+      out += " " + std::to_string(v + 1);
     out += "\n";
   }
   return out;
@@ -396,13 +402,17 @@ int run_compatible(const TagCommandArguments& args) {
                                std::to_string(q) + ") does not fit the skeleton files");
     }
     matches.emplace_back(a.feature_node[p], b.feature_node[q]);
-    match_list.push_back({{"p", p}, {"q", q}, {"node_a", a.feature_node[p]},
-                          {"node_b", b.feature_node[q]}, {"label_a", a.labels[p]},
+    match_list.push_back({{"p", p},
+                          {"q", q},
+                          {"node_a", a.feature_node[p]},
+                          {"node_b", b.feature_node[q]},
+                          {"label_a", a.labels[p]},
                           {"label_b", b.labels[q]}});
   }
   CompatibleSkeletonsOptions options;
   options.split_overlaps = !args.no_split;
-  const CompatibleSkeletonsResult r = build_compatible_skeletons(a.skeleton, b.skeleton, matches, options);
+  const CompatibleSkeletonsResult r =
+      build_compatible_skeletons(a.skeleton, b.skeleton, matches, options);
 
   auto end_json = [&](int match) -> json {
     if (match < 0) return nullptr;
@@ -458,13 +468,15 @@ std::unique_ptr<TagCommands> add_tag_commands(CLI::App& app) {
   auto commands = std::make_unique<TagCommands>();
   TagCommandArguments& a = commands->args;
   CLI::App* tag = app.add_subcommand(
-      "tag", "tag a mesh's feature nodes from a tagged training set (§7), or leave-one-out on a run");
+      "tag",
+      "tag a mesh's feature nodes from a tagged training set (§7), or leave-one-out on a run");
   tag->add_option("mesh", a.mesh, "the mesh to tag")->check(CLI::ExistingFile);
   tag->add_option("--config", a.config, "training set: a run config whose models have landmarks")
       ->check(CLI::ExistingFile);
   tag->add_option("--run", a.run_dir, "leave-one-out: a finished run's output folder")
       ->check(CLI::ExistingDirectory);
-  tag->add_option("--out", a.out, "tag: write JSON here; leave-one-out: output folder (default RUN/tagging)");
+  tag->add_option("--out", a.out,
+                  "tag: write JSON here; leave-one-out: output folder (default RUN/tagging)");
   tag->add_option("--class", a.model_class, "tag: train only on models of this class");
   tag->add_option("--exclude", a.exclude, "tag: leave these training model ids out");
   tag->add_option("--landmarks", a.landmarks, "tag: the mesh's landmarks, to score the tags")
@@ -482,10 +494,12 @@ std::unique_ptr<TagCommands> add_tag_commands(CLI::App& app) {
   compatible->add_option("--run", a.compatible_run_dir, "a finished run's output folder")
       ->required()
       ->check(CLI::ExistingDirectory);
-  compatible->add_option("--pair", a.pair, "the pair, A__B (a file name in RUN/pairs without .json)")
+  compatible
+      ->add_option("--pair", a.pair, "the pair, A__B (a file name in RUN/pairs without .json)")
       ->required();
   compatible->add_option("--out", a.compatible_out, "output folder")->required();
-  compatible->add_option("--method", a.compatible_method, "which returned pairs (default electors_voting)");
+  compatible->add_option("--method", a.compatible_method,
+                         "which returned pairs (default electors_voting)");
   compatible->add_flag("--no-split", a.no_split, "keep whole shortest paths (may overlap)");
   commands->compatible = compatible;
   return commands;

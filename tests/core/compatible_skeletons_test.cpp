@@ -157,7 +157,8 @@ TEST(CompatibleSkeletons, UnmatchedJunctionSplitsSharedPathsThere) {
   // Without splitting, every kept pair keeps its whole (overlapping) path.
   CompatibleSkeletonsOptions whole;
   whole.split_overlaps = false;
-  const CompatibleSkeletonsResult unsplit = build_compatible_skeletons(a.graph, b.graph, matches, whole);
+  const CompatibleSkeletonsResult unsplit =
+      build_compatible_skeletons(a.graph, b.graph, matches, whole);
   EXPECT_EQ(unsplit.paths.size(), r.kept_pairs.size());
 }
 
@@ -168,9 +169,8 @@ TEST(CompatibleSkeletons, DifferentBranchingDropsAPairUntilPathsPairOneToOne) {
   star.edges = {{0, 1}, {0, 2}, {0, 3}};  // centre 0; leaves x=1, y=2, z=3
   // B: leaves x=1, y=2 on junction 0; z=3 via node 4, a junction with a side branch to 5.
   SkeletonGraph split;
-  split.nodes = {{{0, 0, 0}, 0.1},         {{1, 0, 0}, 0.1}, {{0, 1, 0}, 0.1},
-                 {{-1, -1, 0}, 0.1},       {{-0.5, -0.5, 0}, 0.1},
-                 {{-0.5, -1.0, 0}, 0.1}};
+  split.nodes = {{{0, 0, 0}, 0.1},   {{1, 0, 0}, 0.1},       {{0, 1, 0}, 0.1},
+                 {{-1, -1, 0}, 0.1}, {{-0.5, -0.5, 0}, 0.1}, {{-0.5, -1.0, 0}, 0.1}};
   split.edges = {{0, 1}, {0, 2}, {0, 4}, {4, 3}, {4, 5}};
   const std::vector<std::pair<int, int>> matches = {{1, 1}, {2, 2}, {3, 3}};
   const CompatibleSkeletonsResult r = build_compatible_skeletons(star, split, matches);

@@ -105,7 +105,8 @@ TEST(Tagging, RigidCopiesAsTrainingSetTagEveryNodeCorrectly) {
   const double angles[] = {0.3, 1.2, 2.5, -0.8};
   for (int t = 0; t < 4; ++t) {
     const Eigen::Matrix3d rotation =
-        Eigen::AngleAxisd(angles[t], Eigen::Vector3d(1, 2 - t, 0.5 * t).normalized()).toRotationMatrix();
+        Eigen::AngleAxisd(angles[t], Eigen::Vector3d(1, 2 - t, 0.5 * t).normalized())
+            .toRotationMatrix();
     const SkeletonGraph copy =
         testing::transformed(model, rotation, 0.5 + 0.4 * t, Eigen::Vector3d(t, -2.0 * t, 1.0));
     const FeatureGraph training = build_feature_graph(copy).graph;

@@ -41,17 +41,17 @@ struct CompatiblePath {
   std::vector<int> nodes_b;  // corresponding path on B, same orientation
   double length_a = 0.0;     // sum of Euclidean edge lengths, model units of A
   double length_b = 0.0;
-  int match_start = -1;  // index into `matches` of the first node's match; -1: branching node
-  int match_end = -1;    // likewise for the last node
+  int match_start = -1;    // index into `matches` of the first node's match; -1: branching node
+  int match_end = -1;      // likewise for the last node
   std::vector<int> pairs;  // indices into CompatibleSkeletonsResult::kept_pairs using this path
 };
 
 struct CompatibleSkeletonsResult {
   std::vector<CompatiblePath> paths;
   std::vector<std::pair<int, int>> kept_pairs;  // (i, j), i < j: adjacent on both sides
-  int adjacent_only_a = 0;  // match pairs adjacent on A but not on B (not kept)
+  int adjacent_only_a = 0;                      // match pairs adjacent on A but not on B (not kept)
   int adjacent_only_b = 0;
-  int unreachable = 0;  // match pairs in different components on at least one side
+  int unreachable = 0;             // match pairs in different components on at least one side
   std::vector<int> dropped_pairs;  // kept_pairs indices dropped to make segments pair 1-1
   int branching_nodes_a = 0;       // unmatched break nodes on A (where paths were split)
   int branching_nodes_b = 0;

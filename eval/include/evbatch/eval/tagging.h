@@ -54,8 +54,8 @@ struct TagCounts {
 struct TaggingScore {
   std::map<std::string, TagCounts> by_label;  // keyed by the feature's own (true) label
   TagCounts labelled;                         // sum over by_label
-  long unlabelled_tagged = 0;     // features without an own label that were given a tag
-  long unlabelled_uncertain = 0;  // features without an own label, left untagged
+  long unlabelled_tagged = 0;                 // features without an own label that were given a tag
+  long unlabelled_uncertain = 0;              // features without an own label, left untagged
   TaggingScore& operator+=(const TaggingScore& other);
   // correct / labelled total, correct / (correct + wrong); -1 when the denominator is 0.
   [[nodiscard]] double accuracy() const;

@@ -16,20 +16,20 @@ namespace evbatch::pipeline {
 
 struct TagCommandArguments {
   // tag
-  std::string mesh;             // the new model (tag mode)
-  std::string config;           // training set: a run config (tag mode; optional with --run)
-  std::string run_dir;          // a finished run's output folder (leave-one-out)
-  std::string out;              // tag: JSON file; leave-one-out: folder (default RUN/tagging)
-  std::string model_class;      // tag: train only on models of this class ("" = all)
+  std::string mesh;                  // the new model (tag mode)
+  std::string config;                // training set: a run config (tag mode; optional with --run)
+  std::string run_dir;               // a finished run's output folder (leave-one-out)
+  std::string out;                   // tag: JSON file; leave-one-out: folder (default RUN/tagging)
+  std::string model_class;           // tag: train only on models of this class ("" = all)
   std::vector<std::string> exclude;  // tag: training model ids to leave out
-  std::string landmarks;        // tag: the new model's landmarks, to score the tags
+  std::string landmarks;             // tag: the new model's landmarks, to score the tags
   std::string method = "electors_voting";  // which returned pairs to use
   bool leave_one_out = false;
-  bool within_class = false;    // leave-one-out: train only on same-class models
+  bool within_class = false;           // leave-one-out: train only on same-class models
   double min_majority_fraction = 0.5;  // §7: majority must be >= this x training-set size
   // compatible
   std::string compatible_run_dir;
-  std::string pair;             // "A__B", a pair file's stem
+  std::string pair;  // "A__B", a pair file's stem
   std::string compatible_out;
   std::string compatible_method = "electors_voting";
   bool no_split = false;
