@@ -41,6 +41,19 @@ VotingResult select_by_votes(const FeatureGraph& P, const FeatureGraph& Q,
   std::vector<char> used_p(np, 0), used_q(nq, 0), taken(candidates.size(), 0);
   std::vector<FeaturePair> chosen;
   const int limit = std::min(np, nq);
+  // Takes candidate i when it passes the topology condition against the pairs chosen so far.
+  auto try_take = [&](std::size_t i) {
+    const Candidate& c = candidates[i];
+    if (options.topology_check && !passes_topology_test(P, Q, chosen, {c.p, c.q})) {
+      ++result.rejected_by_topology;
+      return false;
+    }
+    taken[i] = 1;
+    used_p[c.p] = used_q[c.q] = 1;
+    chosen.push_back({c.p, c.q});
+    result.pairs.push_back({c.p, c.q, c.votes});
+    return true;
+  };
   if (options.selection == SelectionRule::kAssignment && !candidates.empty()) {
     // Maximise total votes over 1-1 assignments; unvoted pairs cost more than any voted one.
     const bool transpose = np > nq;
@@ -58,16 +71,7 @@ VotingResult select_by_votes(const FeatureGraph& P, const FeatureGraph& Q,
     }
     // Keep assigned pairs in vote order while they pass the topology condition.
     for (std::size_t i = 0; i < candidates.size(); ++i) {
-      const Candidate& c = candidates[i];
-      if (!assigned[static_cast<std::size_t>(c.p) * nq + c.q]) continue;
-      if (options.topology_check && !passes_topology_test(P, Q, chosen, {c.p, c.q})) {
-        ++result.rejected_by_topology;
-        continue;
-      }
-      taken[i] = 1;
-      used_p[c.p] = used_q[c.q] = 1;
-      chosen.push_back({c.p, c.q});
-      result.pairs.push_back({c.p, c.q, c.votes});
+      if (assigned[static_cast<std::size_t>(candidates[i].p) * nq + candidates[i].q]) try_take(i);
     }
   }
   // Each round takes the highest-voted pair that satisfies both conditions; a pair rejected by
@@ -77,16 +81,10 @@ VotingResult select_by_votes(const FeatureGraph& P, const FeatureGraph& Q,
     for (std::size_t i = 0; i < candidates.size(); ++i) {
       const Candidate& c = candidates[i];
       if (taken[i] || used_p[c.p] || used_q[c.q]) continue;
-      if (options.topology_check && !passes_topology_test(P, Q, chosen, {c.p, c.q})) {
-        ++result.rejected_by_topology;
-        continue;
+      if (try_take(i)) {
+        added = true;
+        break;
       }
-      taken[i] = 1;
-      used_p[c.p] = used_q[c.q] = 1;
-      chosen.push_back({c.p, c.q});
-      result.pairs.push_back({c.p, c.q, c.votes});
-      added = true;
-      break;
     }
     if (!added) break;
   }
