@@ -13,7 +13,7 @@ SkeletonDescriptors compute_skeleton_descriptors(const SkeletonGraph& graph,
                                                  const SkeletonDescriptorOptions& options) {
   graph.validate();
   int components = 0;
-  connected_components(graph, &components);
+  (void)connected_components(graph, &components);  // only the count matters here
   if (components != 1) {
     throw std::invalid_argument("skeleton has " + std::to_string(components) +
                                 " connected components; descriptors need one");

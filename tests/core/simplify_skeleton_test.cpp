@@ -168,7 +168,7 @@ TEST(SimplifySkeleton, KeepsLargestComponentAndReassignsItsVertices) {
   // The strays' vertices went to the nearest kept node: the centre (distance 3).
   EXPECT_EQ(result.skeleton.node_vertices[0], (std::vector<int>{0, 100, 101}));
   int components = 0;
-  connected_components(result.skeleton, &components);
+  (void)connected_components(result.skeleton, &components);
   EXPECT_EQ(components, 1);
 }
 
