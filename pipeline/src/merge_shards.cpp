@@ -100,6 +100,11 @@ RunReport run_merge(const RunConfig& config, const MergeOptions& options) {
     throw std::runtime_error(text);
   }
 
+  if (!options.quiet) {
+    std::fprintf(stderr, "evbatch merge: %s: %d shards, %zu models, %zu pairs\n", config.name.c_str(), n,
+                 config.models.size(), all_pairs.size());
+  }
+
   // Pair outcomes, in the run's pair order, from the shards' pair files.
   std::vector<PairOutcome> outcomes(all_pairs.size());
   RunFigures figures;
@@ -197,10 +202,6 @@ RunReport run_merge(const RunConfig& config, const MergeOptions& options) {
                              {"matching", matching},
                              {"pairs_stage_wall", pairs_wall_max},
                              {"shard_total_max", shard_total_max}};
-  if (!options.quiet) {
-    std::fprintf(stderr, "evbatch merge: %s: %d shards, %zu models, %zu pairs\n", config.name.c_str(), n,
-                 config.models.size(), all_pairs.size());
-  }
   return write_run_outputs(config, config.output_dir, models, totals, figures, options.quiet);
 }
 
