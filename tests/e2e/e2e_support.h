@@ -4,6 +4,8 @@
 
 #include <sys/types.h>
 
+#include <gtest/gtest.h>
+
 #include <filesystem>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -78,6 +80,15 @@ void write_bytes(const fs::path& path, const std::string& bytes);
 // unpacked once per process from Debian's libcgal-demo archive with scripts/fetch-zoo-meshes.sh.
 // Empty when neither is possible (tests then skip).
 [[nodiscard]] std::optional<fs::path> zoo_meshes_dir();
+
+// In a TEST body: binds `meshes` to the zoo meshes folder, or skips the test with a message.
+#define REQUIRE_ZOO(meshes)                                                                        \
+  const std::optional<fs::path> meshes##_found = zoo_meshes_dir();                                 \
+  if (!meshes##_found) {                                                                           \
+    GTEST_SKIP() << "zoo meshes absent: run scripts/fetch-zoo-meshes.sh data/zoo (needs Debian's " \
+                    "libcgal-demo)";                                                               \
+  }                                                                                                \
+  const fs::path meshes = *meshes##_found
 [[nodiscard]] fs::path zoo_landmarks(const std::string& id);  // configs/zoo/landmarks/<id>...
 
 // The SMAL_r data set (meshes/, landmarks/) under EVBATCH_SHARED_DIR, when present.

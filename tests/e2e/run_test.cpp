@@ -28,14 +28,6 @@ json zoo_models(const fs::path& meshes) {
   return models;
 }
 
-#define REQUIRE_ZOO(meshes)                                                                        \
-  const std::optional<fs::path> meshes##_found = zoo_meshes_dir();                                 \
-  if (!meshes##_found) {                                                                           \
-    GTEST_SKIP() << "zoo meshes absent: run scripts/fetch-zoo-meshes.sh data/zoo (needs Debian's " \
-                    "libcgal-demo)";                                                               \
-  }                                                                                                \
-  const fs::path meshes = *meshes##_found
-
 // Runs the batch and expects exit 0; returns the run's summary.json.
 json run_ok(const std::vector<std::string>& args, const fs::path& scratch, const fs::path& out_dir,
             ProcessResult* result = nullptr) {

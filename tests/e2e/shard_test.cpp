@@ -13,14 +13,6 @@ namespace {
 
 using nlohmann::json;
 
-#define REQUIRE_ZOO(meshes)                                                                        \
-  const std::optional<fs::path> meshes##_found = zoo_meshes_dir();                                 \
-  if (!meshes##_found) {                                                                           \
-    GTEST_SKIP() << "zoo meshes absent: run scripts/fetch-zoo-meshes.sh data/zoo (needs Debian's " \
-                    "libcgal-demo)";                                                               \
-  }                                                                                                \
-  const fs::path meshes = *meshes##_found
-
 // Three zoo quadrupeds, a model in a class of its own (in no pair: some shard must still prepare
 // it) and a broken mesh (a failed model and failed pairs go through the shards, too).
 fs::path write_config(const TempDir& dir, const fs::path& meshes) {
