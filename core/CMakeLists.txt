@@ -27,3 +27,8 @@ target_include_directories(evbatch_core PUBLIC
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(evbatch_core PUBLIC Eigen3::Eigen)
 target_compile_features(evbatch_core PUBLIC cxx_std_20)
+# The search counts candidates with popcount on every expanded node; without -mpopcnt GCC calls
+# libgcc's software version. POPCNT is in every x86-64 CPU since 2008 (x86-64-v2).
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
+  set_source_files_properties(src/electors_search.cpp PROPERTIES COMPILE_OPTIONS "-mpopcnt")
+endif()
