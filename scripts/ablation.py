@@ -103,7 +103,13 @@ def main():
         print("  %-28s P %.3f R %.3f | half0 P %.3f R %.3f | half1 P %.3f R %.3f" % (
             v["name"], a["precision"], a["recall"], r["half0"]["precision"], r["half0"]["recall"],
             r["half1"]["precision"], r["half1"]["recall"]), file=sys.stderr, flush=True)
-    lines = ["| variant | change | precision | recall | half A P/R | half B P/R | best elector P/R | assignment P/R |",
+    lines = ["# Ablation: %s" % base.get("name", args.config), "",
+             "Made by `scripts/ablation.py --config %s --variants %s`. Pooled electors-voting "
+             "precision/recall over all scored pairs; half A / half B: pairs within the models at "
+             "even / odd positions in id order (two disjoint halves, neither used for tuning "
+             "alone); then the baselines on the same run, and per family (pairs within one class; "
+             "pair counts in brackets)." % (args.config, args.variants), "",
+             "| variant | change | precision | recall | half A P/R | half B P/R | best elector P/R | assignment P/R |",
              "| --- | --- | --- | --- | --- | --- | --- | --- |"]
     f3 = lambda x: "%.3f" % x
     for r in results:
