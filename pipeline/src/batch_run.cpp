@@ -88,17 +88,10 @@ class Progress {
   int models_done_ = 0, models_ = 0, pairs_done_ = 0, pairs_ = 0, last_logged_ = -1;
 };
 
-json ratio_json(std::optional<double> v) { return v ? json(*v) : json(nullptr); }
-
 json counts_json(const eval::MatchCounts& c, long pairs) {
-  return {{"precision", ratio_json(c.precision())},
-          {"recall", ratio_json(c.recall())},
-          {"strict_precision", ratio_json(c.strict_precision())},
-          {"correct", c.correct},
-          {"judged", c.judged},
-          {"returned", c.returned},
-          {"ground_truth", c.ground_truth},
-          {"pairs", pairs}};
+  json out = pipeline::counts_json(c);
+  out["pairs"] = pairs;
+  return out;
 }
 
 json model_record(const PreparedModel& m) {

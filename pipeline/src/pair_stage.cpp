@@ -42,16 +42,6 @@ json features_json(const PreparedModel& m) {
   return out;
 }
 
-json counts_json(const eval::MatchCounts& c) {
-  json out = {{"correct", c.correct}, {"judged", c.judged}, {"returned", c.returned},
-              {"ground_truth", c.ground_truth}};
-  auto ratio = [](std::optional<double> v) { return v ? json(*v) : json(nullptr); };
-  out["precision"] = ratio(c.precision());
-  out["recall"] = ratio(c.recall());
-  out["strict_precision"] = ratio(c.strict_precision());
-  return out;
-}
-
 eval::MatchCounts counts_from_json(const json& j) {
   eval::MatchCounts c;
   c.correct = j.at("correct").get<long>();
@@ -62,6 +52,17 @@ eval::MatchCounts counts_from_json(const json& j) {
 }
 
 }  // namespace
+
+json counts_json(const eval::MatchCounts& c) {
+  auto ratio = [](std::optional<double> v) { return v ? json(*v) : json(nullptr); };
+  return {{"correct", c.correct},
+          {"judged", c.judged},
+          {"returned", c.returned},
+          {"ground_truth", c.ground_truth},
+          {"precision", ratio(c.precision())},
+          {"recall", ratio(c.recall())},
+          {"strict_precision", ratio(c.strict_precision())}};
+}
 
 std::string pair_file_name(const std::string& a, const std::string& b) {
   return a + "__" + b + ".json";

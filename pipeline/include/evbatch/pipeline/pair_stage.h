@@ -42,4 +42,7 @@ struct PairOutcome {
 
 [[nodiscard]] std::string pair_file_name(const std::string& a, const std::string& b);
 
+// Counts and their ratios (null when a denominator is 0), as pair files and summaries hold them.
+[[nodiscard]] nlohmann::json counts_json(const eval::MatchCounts& counts);
+
 }  // namespace evbatch::pipeline
