@@ -258,6 +258,10 @@ PairExecution execute_pairs(const RunConfig& config, const RunOptions& options,
   std::atomic<bool> pairs_started{false};
   std::chrono::steady_clock::time_point first_pair_start, last_pair_end;
   std::mutex pair_clock_mutex;
+  // Pairs whose models are ready run before models still waiting to be prepared, so results
+  // (and progress) stream out during the run instead of all at its end, and fewer pair results
+  // wait in memory.
+  constexpr tbb::flow::node_priority_t kPairPriority = 1;
   tbb::flow::function_node<int, PairOutcome> match(graph, unlimited, [&](int s) {
     {
       std::lock_guard<std::mutex> lock(pair_clock_mutex);
@@ -273,7 +277,7 @@ PairExecution execute_pairs(const RunConfig& config, const RunOptions& options,
       return outcome;
     }
     return match_pair(s, a, b, config);
-  });
+  }, kPairPriority);
   tbb::flow::sequencer_node<PairOutcome> in_order(
       graph, [](const PairOutcome& o) { return static_cast<std::size_t>(o.sequence); });
   tbb::flow::function_node<PairOutcome> writer(graph, serial, [&](const PairOutcome& o) {

@@ -70,9 +70,9 @@ int run_extract_worker(int argc, char** argv) {
     return 64;
   }
   try {
-    SkeletonStageOptions stage;
-    read_options(json::parse(options_text), "extract-worker options", "", stage);
-    write_file_atomic(out_path, extraction_payload(mesh_path, stage.extraction).dump());
+    mesh::SkeletonExtractionOptions extraction;
+    read_options(json::parse(options_text), "extract-worker options", "", extraction);
+    write_file_atomic(out_path, extraction_payload(mesh_path, extraction).dump());
     return 0;
   } catch (const std::exception& e) {
     try {
@@ -103,9 +103,9 @@ ChildExtraction extract_in_child_process(const std::string& executable, const st
   fs::create_symlink(fs::absolute(mesh_path), work / mesh_link);
   const std::string out_path = (work / "out.json").string();
   const std::string log_path = (work / "log.txt").string();
-  SkeletonStageOptions stage;
-  stage.extraction = options;
-  const std::string options_text = options_to_json(stage).dump();
+  // Exactly the extraction options, which are in the cache key: the child's heap layout (and so
+  // CGAL's skeleton) depends on its argument bytes, so nothing outside the key may reach it.
+  const std::string options_text = options_to_json(options).dump();
   // Everything the child needs is prepared before fork(): after it, only async-signal-safe calls.
   std::vector<std::string> args = {executable,  kExtractWorkerCommand, "--mesh", mesh_link,
                                    "--options", options_text,          "--out",  "out.json"};

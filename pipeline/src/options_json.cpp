@@ -226,6 +226,11 @@ void read_options(const json& j, const std::string& source, const std::string& p
   if (!(options.tau > 0.0)) throw ConfigError(source, path + "/tau", "must be > 0");
 }
 
+void read_options(const json& j, const std::string& source, const std::string& path,
+                  mesh::SkeletonExtractionOptions& options) {
+  read_any(j, source, path, options);
+}
+
 json options_to_json(const SkeletonStageOptions& options) { return write_any(options); }
 json options_to_json(const mesh::SkeletonExtractionOptions& options) { return write_any(options); }
 json options_to_json(const MatchingOptions& options) { return write_any(options); }

@@ -44,6 +44,8 @@ void read_options(const nlohmann::json& json, const std::string& source, const s
                   MatchingOptions& options);
 void read_options(const nlohmann::json& json, const std::string& source, const std::string& path,
                   EvalStageOptions& options);
+void read_options(const nlohmann::json& json, const std::string& source, const std::string& path,
+                  mesh::SkeletonExtractionOptions& options);
 
 [[nodiscard]] nlohmann::json options_to_json(const SkeletonStageOptions& options);
 [[nodiscard]] nlohmann::json options_to_json(const mesh::SkeletonExtractionOptions& options);
