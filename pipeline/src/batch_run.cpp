@@ -423,19 +423,26 @@ RunReport write_run_outputs(const RunConfig& config, const std::string& output_d
       pairs_wall > 0 ? json((totals.matched - totals.resumed) / pairs_wall) : json(nullptr);
   summary["options"] = {{"skeleton", options_to_json(config.skeleton)},
                         {"matching", options_to_json(config.matching)},
-                        {"eval", options_to_json(config.eval)}};
+                        {"eval", options_to_json(config.eval)},
+                        {"report", options_to_json(config.report)}};
   write_file_atomic(summary_path.string(), summary.dump(2) + "\n");
 
   // The HTML report reads the files written above; a report problem does not fail the run.
   std::map<std::string, std::string> mesh_paths;
   for (const ModelSpec& m : config.models) mesh_paths[m.id] = m.mesh;
+  eval::ReportOptions report_options;
+  report_options.write_pair_pages = config.report.pair_pages;
   try {
-    const eval::ReportResult html = eval::write_html_report(
-        out_dir.string(), [&](const std::string& id) -> std::optional<eval::ReportMesh> {
-          mesh::TriangleMesh mesh = mesh::read_mesh(mesh_paths.at(id));
-          return eval::ReportMesh{std::move(mesh.vertices), std::move(mesh.triangles)};
-        });
-    progress.log("report: " + html.index_path);
+    if (config.report.enabled) {
+      const eval::ReportResult html = eval::write_html_report(
+          out_dir.string(),
+          [&](const std::string& id) -> std::optional<eval::ReportMesh> {
+            mesh::TriangleMesh mesh = mesh::read_mesh(mesh_paths.at(id));
+            return eval::ReportMesh{std::move(mesh.vertices), std::move(mesh.triangles)};
+          },
+          report_options);
+      progress.log("report: " + html.index_path);
+    }
   } catch (const std::exception& e) {
     progress.error(std::string("report: ") + e.what());
   }

@@ -90,7 +90,8 @@ std::string substitute_stem(std::string text, const std::string& stem) {
 }  // namespace
 
 RunConfig parse_config(const json& j, const std::string& source, const std::string& base_dir) {
-  check_keys(j, {"name", "models", "pairs", "output_dir", "cache_dir", "skeleton", "matching", "eval"},
+  check_keys(j, {"name", "models", "pairs", "output_dir", "cache_dir", "skeleton", "matching", "eval",
+                 "report"},
              source, "");
   RunConfig config;
   config.source = source;
@@ -182,6 +183,7 @@ RunConfig parse_config(const json& j, const std::string& source, const std::stri
   if (j.contains("skeleton")) read_options(j["skeleton"], source, "/skeleton", config.skeleton);
   if (j.contains("matching")) read_options(j["matching"], source, "/matching", config.matching);
   if (j.contains("eval")) read_options(j["eval"], source, "/eval", config.eval);
+  if (j.contains("report")) read_options(j["report"], source, "/report", config.report);
   return config;
 }
 

@@ -110,6 +110,11 @@ void describe(V& v, MatchingOptions& o) {
   v("symmetric", o.symmetric);
 }
 template <class V>
+void describe(V& v, ReportStageOptions& o) {
+  v("enabled", o.enabled);
+  v("pair_pages", o.pair_pages);
+}
+template <class V>
 void describe(V& v, EvalStageOptions& o) {
   v("tau", o.tau);
 }
@@ -231,7 +236,13 @@ void read_options(const json& j, const std::string& source, const std::string& p
   read_any(j, source, path, options);
 }
 
+void read_options(const json& j, const std::string& source, const std::string& path,
+                  ReportStageOptions& options) {
+  read_any(j, source, path, options);
+}
+
 json options_to_json(const SkeletonStageOptions& options) { return write_any(options); }
+json options_to_json(const ReportStageOptions& options) { return write_any(options); }
 json options_to_json(const mesh::SkeletonExtractionOptions& options) { return write_any(options); }
 json options_to_json(const MatchingOptions& options) { return write_any(options); }
 json options_to_json(const EvalStageOptions& options) { return write_any(options); }

@@ -182,6 +182,20 @@ TEST_F(ConfigTest, PairSelections) {
   EXPECT_EQ(select_pairs(list), (std::vector<std::pair<int, int>>{{0, 2}, {1, 3}}));
 }
 
+TEST_F(ConfigTest, ReportSection) {
+  const RunConfig defaults = load_config(write_config(config_with(kTwoModels, "")));
+  EXPECT_TRUE(defaults.report.enabled);
+  EXPECT_TRUE(defaults.report.pair_pages);
+  const RunConfig config = load_config(
+      write_config(config_with(kTwoModels, R"(, "report": {"pair_pages": false})")));
+  EXPECT_TRUE(config.report.enabled);
+  EXPECT_FALSE(config.report.pair_pages);
+  expect_error(config_with(kTwoModels, R"(, "report": {"pages": false})"), "/report/pages",
+               "unknown key");
+  expect_error(config_with(kTwoModels, R"(, "report": {"enabled": 1})"), "/report/enabled",
+               "expected true or false");
+}
+
 TEST_F(ConfigTest, UnknownTopLevelKey) {
   expect_error(config_with(kTwoModels, R"(, "modles": [])"), "/modles", "unknown key");
 }

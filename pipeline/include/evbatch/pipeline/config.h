@@ -30,6 +30,7 @@ struct RunConfig {
   SkeletonStageOptions skeleton;
   MatchingOptions matching;
   EvalStageOptions eval;
+  ReportStageOptions report;
 };
 
 // Throws ConfigError (file and JSON path named) on any problem, including a missing file,

@@ -33,6 +33,11 @@ struct SkeletonStageOptions {
   double extraction_timeout_seconds = 900.0;   // per model, wall clock; the child is killed after
 };
 
+struct ReportStageOptions {
+  bool enabled = true;     // write output_dir/report/ at the end of a run
+  bool pair_pages = true;  // one page per pair (off for very large runs: index and tiles only)
+};
+
 struct EvalStageOptions {
   double tau = 0.1;  // labelling radius as a fraction of the mesh's bounding-box diagonal
 };
@@ -46,10 +51,13 @@ void read_options(const nlohmann::json& json, const std::string& source, const s
                   EvalStageOptions& options);
 void read_options(const nlohmann::json& json, const std::string& source, const std::string& path,
                   mesh::SkeletonExtractionOptions& options);
+void read_options(const nlohmann::json& json, const std::string& source, const std::string& path,
+                  ReportStageOptions& options);
 
 [[nodiscard]] nlohmann::json options_to_json(const SkeletonStageOptions& options);
 [[nodiscard]] nlohmann::json options_to_json(const mesh::SkeletonExtractionOptions& options);
 [[nodiscard]] nlohmann::json options_to_json(const MatchingOptions& options);
 [[nodiscard]] nlohmann::json options_to_json(const EvalStageOptions& options);
+[[nodiscard]] nlohmann::json options_to_json(const ReportStageOptions& options);
 
 }  // namespace evbatch::pipeline
