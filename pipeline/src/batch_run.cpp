@@ -5,7 +5,6 @@
 #include <tbb/info.h>
 #include <unistd.h>
 
-#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -140,10 +139,7 @@ ModelOutputs model_outputs(const PreparedModel& m) {
   out.failed_stage = m.failed_stage;
   out.error = m.error;
   if (!m.ok) return out;
-  FeatureNodes nodes;
-  nodes.skeletal_index = m.features.skeletal_index;
-  nodes.kind = m.features.kind;
-  nodes.junction_count = m.features.junction_count;
+  const FeatureNodes nodes = m.features.feature_nodes();
   const json skeleton = {{"id", m.spec.id},
                          {"skeleton", skeleton_to_json(m.simplified.skeleton)},
                          {"features", feature_graph_to_json(m.simplified.skeleton, nodes)},
@@ -255,18 +251,14 @@ PairExecution execute_pairs(const RunConfig& config, const RunOptions& options,
       if (model_done[pair_at(s).first] && model_done[pair_at(s).second]) std::get<0>(ports).try_put(s);
     }
   });
-  std::atomic<bool> pairs_started{false};
+  std::once_flag pairs_started;
   std::chrono::steady_clock::time_point first_pair_start, last_pair_end;
-  std::mutex pair_clock_mutex;
   // Pairs whose models are ready run before models still waiting to be prepared, so results
   // (and progress) stream out during the run instead of all at its end, and fewer pair results
   // wait in memory.
   constexpr tbb::flow::node_priority_t kPairPriority = 1;
   tbb::flow::function_node<int, PairOutcome> match(graph, unlimited, [&](int s) {
-    {
-      std::lock_guard<std::mutex> lock(pair_clock_mutex);
-      if (!pairs_started.exchange(true)) first_pair_start = std::chrono::steady_clock::now();
-    }
+    std::call_once(pairs_started, [&] { first_pair_start = std::chrono::steady_clock::now(); });
     const PreparedModel& a = run.models[pair_at(s).first];
     const PreparedModel& b = run.models[pair_at(s).second];
     const std::string path = (out_dir / "pairs" / pair_file_name(a.spec.id, b.spec.id)).string();
@@ -304,7 +296,7 @@ PairExecution execute_pairs(const RunConfig& config, const RunOptions& options,
   model_source.activate();
   graph.wait_for_all();
   progress.finish();
-  if (pairs_started) {
+  if (first_pair_start != std::chrono::steady_clock::time_point{}) {
     run.pairs_stage_wall = std::chrono::duration<double>(last_pair_end - first_pair_start).count();
   }
   return run;

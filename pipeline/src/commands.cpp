@@ -59,14 +59,6 @@ DirectModel prepare_direct(const std::string& mesh_path, const SkeletonStageOpti
   return model;
 }
 
-FeatureNodes feature_nodes_of(const FeatureGraph& g) {
-  FeatureNodes nodes;
-  nodes.skeletal_index = g.skeletal_index;
-  nodes.kind = g.kind;
-  nodes.junction_count = g.junction_count;
-  return nodes;
-}
-
 }  // namespace
 
 int run_command_line(int argc, char** argv) {
@@ -129,7 +121,7 @@ int run_command_line(int argc, char** argv) {
     if (*skeleton_cmd) {
       const DirectOptions options = direct_options(skeleton_config);
       const DirectModel model = prepare_direct(skeleton_mesh, options.skeleton, executable);
-      const FeatureNodes nodes = feature_nodes_of(model.features);
+      const FeatureNodes nodes = model.features.feature_nodes();
       const json out = {{"skeleton", skeleton_to_json(model.simplified.skeleton)},
                         {"features", feature_graph_to_json(model.simplified.skeleton, nodes)}};
       if (!skeleton_json.empty()) write_file_atomic(skeleton_json, out.dump() + "\n");

@@ -24,6 +24,10 @@ struct FeatureGraph {
 
   [[nodiscard]] int size() const { return static_cast<int>(kind.size()); }
   [[nodiscard]] bool is_junction(int f) const { return f < junction_count; }
+  // The feature nodes this graph was built from (for exports that take FeatureNodes).
+  [[nodiscard]] FeatureNodes feature_nodes() const {
+    return FeatureNodes{skeletal_index, kind, junction_count};
+  }
   // Throws std::invalid_argument when sizes disagree or values are non-finite.
   void validate() const;
 };
