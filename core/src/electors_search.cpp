@@ -27,27 +27,16 @@ struct BitRows {
 
 inline void set_bit(Word* row, int i) { row[i / kWordBits] |= Word{1} << (i % kWordBits); }
 
-// Number of set bits of a AND b (AND c when given) at positions >= from.
-inline std::int64_t count_from(const Word* a, const Word* b, const Word* c, int from, int words) {
-  std::int64_t count = 0;
-  int w = from / kWordBits;
-  if (w >= words) return 0;
-  Word first_mask = ~Word{0} << (from % kWordBits);
-  for (; w < words; ++w) {
-    Word x = a[w] & first_mask;
-    if (b != nullptr) x &= b[w];
-    if (c != nullptr) x &= c[w];
-    count += std::popcount(x);
-    first_mask = ~Word{0};
-  }
-  return count;
-}
-
 struct NearestJunction {
   double distance = std::numeric_limits<double>::infinity();
   int set_index = -1;  // position in the current path, -1 = none yet
 };
 
+// Per-node state lives in arrays indexed by depth (the node with path_[0, depth)), so the
+// whole search uses O(max_depth * (|P||Q| / 64 + |P| + |Q|)) memory however many electors it
+// finds. T3's state (nearest path junctions and the bit set of pairs they allow) changes only
+// when a pair with a junction is pushed, and the fixed order puts junction pairs first, so
+// deep nodes share their ancestor's rows instead of copying them.
 class DepthFirstSearch {
  public:
   DepthFirstSearch(const FeatureGraph& P, const FeatureGraph& Q, const ElectorsSearchOptions& o,
@@ -61,11 +50,15 @@ class DepthFirstSearch {
     build_tables();
     available_.resize(max_depth_ + 1, words_);
     path_ok_.resize(max_depth_ + 1, words_);
+    topology_ok_.resize(max_depth_ + 1, words_);
+    topology_row_.assign(max_depth_ + 1, 0);
     near_p_.assign(static_cast<std::size_t>(max_depth_ + 1) * P.size(), {});
     near_q_.assign(static_cast<std::size_t>(max_depth_ + 1) * Q.size(), {});
     path_.resize(max_depth_);
     prefix_moments_.resize(max_depth_ + 1);
     correct_along_.assign(max_depth_ + 1, 0);
+    subtree_weight_.assign(max_depth_ + 1, 0);
+    score_along_.assign(max_depth_ + 1, 0);
     result_.p_count = P.size();
     result_.q_count = Q.size();
     result_.votes.assign(static_cast<std::size_t>(P.size()) * Q.size(), 0);
@@ -133,21 +126,29 @@ class DepthFirstSearch {
       std::fill(result_.votes.begin(), result_.votes.end(), 0);
       for (auto& level : result_.levels) level = LevelStatistics{level.level};
     }
+    std::fill(subtree_weight_.begin(), subtree_weight_.end(), 0);
     // Root state: every pair the kinds allow is available, no path constraint yet.
     Word* root_available = available_.row(0);
     std::fill(root_available, root_available + words_, 0);
     for (int r = 0; r < order_.size(); ++r) set_bit(root_available, r);
     std::fill(path_ok_.row(0), path_ok_.row(0) + words_, ~Word{0});
+    std::fill(topology_ok_.row(0), topology_ok_.row(0) + words_, ~Word{0});
+    topology_row_[0] = 0;
+    std::fill(near_p_.begin(), near_p_.begin() + P_.size(), NearestJunction{});
+    std::fill(near_q_.begin(), near_q_.begin() + Q_.size(), NearestJunction{});
     int depth = 0;
     for (const FeaturePair& required : options_.required_pairs) {
       if (depth >= max_depth_) break;
       push(depth, required, order_.rank[required.p * order_.q_count + required.q]);
       ++depth;
       record_accepted(depth);
-      if (stop_) return;
+      if (stop_) break;
     }
-    const int first_rank_end = depth == 0 ? order_.junction_pairs : order_.size();
-    expand(depth, /*first_rank=*/0, first_rank_end);
+    if (!stop_) {
+      const int first_rank_end = depth == 0 ? order_.junction_pairs : order_.size();
+      expand(depth, /*first_rank=*/0, first_rank_end);
+    }
+    for (int level = depth; level >= 1; --level) flush_votes(level);
   }
 
   // Places `pair` at path position `depth` and derives the child's state at depth + 1.
@@ -178,30 +179,59 @@ class DepthFirstSearch {
         }
       }
     }
-    // Nearest junction of every node among the path's nodes (T3), updated incrementally.
-    const NearestJunction* parent_p = &near_p_[static_cast<std::size_t>(depth) * P_.size()];
-    NearestJunction* child_p = &near_p_[static_cast<std::size_t>(depth + 1) * P_.size()];
-    const NearestJunction* parent_q = &near_q_[static_cast<std::size_t>(depth) * Q_.size()];
-    NearestJunction* child_q = &near_q_[static_cast<std::size_t>(depth + 1) * Q_.size()];
-    std::copy(parent_p, parent_p + P_.size(), child_p);
-    std::copy(parent_q, parent_q + Q_.size(), child_q);
-    if (P_.is_junction(pair.p)) {
-      for (int v = 0; v < P_.size(); ++v) {
-        const double d = P_.path_length(v, pair.p);
-        if (d < child_p[v].distance) child_p[v] = {d, depth};
-      }
-    }
-    if (Q_.is_junction(pair.q)) {
-      for (int v = 0; v < Q_.size(); ++v) {
-        const double d = Q_.path_length(v, pair.q);
-        if (d < child_q[v].distance) child_q[v] = {d, depth};
-      }
-    }
+    update_topology(depth, pair, rank);
     prefix_moments_[depth + 1] = prefix_moments_[depth];
     prefix_moments_[depth + 1].add(P_.embedded.col(pair.p), Q_.embedded.col(pair.q));
     const bool correct =
         correct_ != nullptr && (*correct_)[static_cast<std::size_t>(pair.p) * Q_.size() + pair.q];
     correct_along_[depth + 1] = correct_along_[depth] + (correct ? 1 : 0);
+    if (mode_ == Mode::kBestElector) {
+      score_along_[depth + 1] =
+          score_along_[depth] + result_.votes[static_cast<std::size_t>(pair.p) * Q_.size() + pair.q];
+    }
+  }
+
+  // T3 state of the child at depth + 1: nearest path junction of every node (by skeletal
+  // geodesic, ties to the earlier pair) and the bit set of pairs whose nearest junctions, where
+  // both exist, form one path pair. A pair without junctions leaves both unchanged.
+  void update_topology(int depth, FeaturePair pair, int rank) {
+    const bool p_junction = P_.is_junction(pair.p);
+    const bool q_junction = Q_.is_junction(pair.q);
+    if (!p_junction && !q_junction) {
+      topology_row_[depth + 1] = topology_row_[depth];
+      return;
+    }
+    const int parent_row = topology_row_[depth];
+    const int child_row = depth + 1;
+    topology_row_[depth + 1] = child_row;
+    const NearestJunction* parent_p = &near_p_[static_cast<std::size_t>(parent_row) * P_.size()];
+    NearestJunction* child_p = &near_p_[static_cast<std::size_t>(child_row) * P_.size()];
+    const NearestJunction* parent_q = &near_q_[static_cast<std::size_t>(parent_row) * Q_.size()];
+    NearestJunction* child_q = &near_q_[static_cast<std::size_t>(child_row) * Q_.size()];
+    std::copy(parent_p, parent_p + P_.size(), child_p);
+    std::copy(parent_q, parent_q + Q_.size(), child_q);
+    if (p_junction) {
+      for (int v = 0; v < P_.size(); ++v) {
+        const double d = P_.path_length(v, pair.p);
+        if (d < child_p[v].distance) child_p[v] = {d, depth};
+      }
+    }
+    if (q_junction) {
+      for (int v = 0; v < Q_.size(); ++v) {
+        const double d = Q_.path_length(v, pair.q);
+        if (d < child_q[v].distance) child_q[v] = {d, depth};
+      }
+    }
+    Word* ok = topology_ok_.row(child_row);
+    std::fill(ok, ok + words_, ~Word{0});
+    if (!options_.enable_t3) return;
+    // Only ranks after `rank` can still be added below this node (required pairs: all).
+    for (int s = std::max(0, rank + 1); s < order_.size(); ++s) {
+      const FeaturePair b = order_.pair[s];
+      const int i = child_p[b.p].set_index;
+      const int j = child_q[b.q].set_index;
+      if (i >= 0 && j >= 0 && i != j) ok[s / kWordBits] &= ~(Word{1} << (s % kWordBits));
+    }
   }
 
   // Bookkeeping for an accepted set of `level` pairs (path_[0, level)).
@@ -218,22 +248,26 @@ class DepthFirstSearch {
     if (level >= options_.elector_min_level) {
       ++result_.electors;
       if (mode_ == Mode::kVote) {
-        const std::int64_t weight = vote_weight(level);
-        for (int i = 0; i < level; ++i) {
-          result_.votes[static_cast<std::size_t>(path_[i].p) * Q_.size() + path_[i].q] += weight;
-        }
-      } else {
-        std::int64_t score = 0;
-        for (int i = 0; i < level; ++i) {
-          score += result_.votes[static_cast<std::size_t>(path_[i].p) * Q_.size() + path_[i].q];
-        }
-        if (score > result_.best_elector_score) {  // strict: the first such elector wins ties
-          result_.best_elector_score = score;
-          result_.best_elector.assign(path_.begin(), path_.begin() + level);
-        }
+        // Each pair on the path gets this vote; flush_votes hands subtree sums up the path,
+        // O(1) per tree node instead of O(level) per elector.
+        subtree_weight_[level] += vote_weight(level);
+      } else if (score_along_[level] > result_.best_elector_score) {  // first wins ties
+        result_.best_elector_score = score_along_[level];
+        result_.best_elector.assign(path_.begin(), path_.begin() + level);
       }
     }
     check_caps();
+  }
+
+  // The node at `level` is finished: every elector in its subtree contains path_[level - 1].
+  void flush_votes(int level) {
+    if (mode_ != Mode::kVote) return;
+    const std::int64_t weight = subtree_weight_[level];
+    if (weight == 0) return;
+    const FeaturePair pair = path_[level - 1];
+    result_.votes[static_cast<std::size_t>(pair.p) * Q_.size() + pair.q] += weight;
+    subtree_weight_[level - 1] += weight;
+    subtree_weight_[level] = 0;
   }
 
   void check_caps() {
@@ -261,76 +295,89 @@ class DepthFirstSearch {
   // Expands the node whose path is path_[0, depth): tries every candidate rank in
   // [first_rank, rank_end) that the state allows, in rank order.
   void expand(int depth, int first_rank, int rank_end) {
-    if (depth >= max_depth_) return;
+    if (depth >= max_depth_ || first_rank >= rank_end) return;
     const int level = depth + 1;  // the level the children are at
     const Word* available = available_.row(depth);
     const Word* t1 = t1_.row(0);
     const bool use_t2 = level >= options_.t2_from_level;
-    const Word* path_ok = use_t2 ? path_ok_.row(depth) : nullptr;
-    const bool use_t3 = options_.enable_t3;
+    const Word* path_ok = path_ok_.row(depth);
+    const Word* topology_ok = topology_ok_.row(topology_row_[depth]);
     const bool use_t4 = options_.enable_t4 && level >= options_.t4_from_level;
-    if (mode_ == Mode::kVote) {
-      LevelStatistics& stats = result_.levels[level - 1];
-      const std::int64_t all = count_from(available, nullptr, nullptr, first_rank, words_) -
-                               count_from(available, nullptr, nullptr, rank_end, words_);
-      const std::int64_t after_t1 = count_from(available, t1, nullptr, first_rank, words_) -
-                                    count_from(available, t1, nullptr, rank_end, words_);
-      const std::int64_t after_t2 =
-          use_t2 ? count_from(available, t1, path_ok, first_rank, words_) -
-                       count_from(available, t1, path_ok, rank_end, words_)
-                 : after_t1;
+    const bool vote_mode = mode_ == Mode::kVote;
+    LevelStatistics& stats = result_.levels[level - 1];
+    bool t4_ready = false;
+    CentredRotationMoments moments;
+    const int first_word = first_rank / kWordBits;
+    const int end_word = (rank_end + kWordBits - 1) / kWordBits;
+    // Counts for the statistics are taken word by word, before any child is visited, so
+    // they do not depend on caps hit inside the subtree.
+    if (vote_mode) {
+      std::int64_t all = 0, after_t1 = 0, after_t2 = 0, after_t3 = 0;
+      for (int w = first_word; w < end_word; ++w) {
+        Word bits = available[w] & range_mask(w, first_rank, rank_end);
+        all += std::popcount(bits);
+        bits &= t1[w];
+        after_t1 += std::popcount(bits);
+        if (use_t2) bits &= path_ok[w];
+        after_t2 += std::popcount(bits);
+        bits &= topology_ok[w];
+        after_t3 += std::popcount(bits);
+      }
       stats.candidates += all;
       stats.rejected_t1 += all - after_t1;
       stats.rejected_t2 += after_t1 - after_t2;
+      stats.rejected_t3 += after_t2 - after_t3;
     }
-    const NearestJunction* near_p = &near_p_[static_cast<std::size_t>(depth) * P_.size()];
-    const NearestJunction* near_q = &near_q_[static_cast<std::size_t>(depth) * Q_.size()];
-    // T4's moments depend on the path only: all its pairs (kept as prefix sums, added in path
-    // order like the reference), or the last d, summed here.
-    RotationMoments last_pairs;
-    if (use_t4 && !options_.t4_all_pairs) {
-      for (int i = depth - options_.t4_pair_count; i < depth; ++i) {
-        last_pairs.add(P_.embedded.col(path_[i].p), Q_.embedded.col(path_[i].q));
-      }
-    }
-    const RotationMoments& moments = options_.t4_all_pairs ? prefix_moments_[depth] : last_pairs;
-    const int end_word = (rank_end + kWordBits - 1) / kWordBits;
-    for (int w = first_rank / kWordBits; w < end_word; ++w) {
-      Word bits = available[w] & t1[w];
-      if (path_ok != nullptr) bits &= path_ok[w];
-      if (w == first_rank / kWordBits) bits &= ~Word{0} << (first_rank % kWordBits);
+    for (int w = first_word; w < end_word; ++w) {
+      Word bits = available[w] & t1[w] & topology_ok[w] & range_mask(w, first_rank, rank_end);
+      if (use_t2) bits &= path_ok[w];
       while (bits != 0) {
         const int rank = w * kWordBits + std::countr_zero(bits);
         bits &= bits - 1;
-        if (rank >= rank_end) return;
         const FeaturePair candidate = order_.pair[rank];
-        if (use_t3) {
-          const int i = near_p[candidate.p].set_index;
-          const int j = near_q[candidate.q].set_index;
-          if (i >= 0 && j >= 0 && i != j) {
-            if (mode_ == Mode::kVote) ++result_.levels[level - 1].rejected_t3;
-            continue;
-          }
-        }
         if (use_t4) {
+          if (!t4_ready) {  // T4's moments depend on the path only: once per node
+            moments = centre_rotation_moments(t4_moments(depth));
+            t4_ready = true;
+          }
           const RotationTest t4 = test_rotation_distortion(
               moments, P_.embedded.col(candidate.p), Q_.embedded.col(candidate.q),
               options_.epsilon_rd, options_.t4_degenerate_tolerance);
           if (t4.verdict != RotationVerdict::kPass) {
-            if (mode_ == Mode::kVote) {
-              ++result_.levels[level - 1].rejected_t4;
-              if (t4.verdict == RotationVerdict::kDegenerate) ++result_.levels[level - 1].t4_degenerate;
+            if (vote_mode) {
+              ++stats.rejected_t4;
+              if (t4.verdict == RotationVerdict::kDegenerate) ++stats.t4_degenerate;
             }
             continue;
           }
         }
         push(depth, candidate, rank);
         record_accepted(level);
-        if (stop_) return;
-        expand(depth + 1, rank + 1, order_.size());
+        if (!stop_) expand(depth + 1, rank + 1, order_.size());
+        flush_votes(level);
         if (stop_) return;
       }
     }
+  }
+
+  // Bits of word w at ranks in [first, end).
+  static Word range_mask(int w, int first, int end) {
+    const int lo = w * kWordBits;
+    Word mask = ~Word{0};
+    if (first > lo) mask &= ~Word{0} << (first - lo);
+    if (end < lo + kWordBits) mask &= (Word{1} << (end - lo)) - 1;
+    return mask;
+  }
+
+  // The pairs T4 fits to: all of path_[0, depth) (prefix sums, added in path order like the
+  // reference), or the last d.
+  RotationMoments t4_moments(int depth) const {
+    if (options_.t4_all_pairs) return prefix_moments_[depth];
+    RotationMoments last_pairs;
+    for (int i = depth - options_.t4_pair_count; i < depth; ++i) {
+      last_pairs.add(P_.embedded.col(path_[i].p), Q_.embedded.col(path_[i].q));
+    }
+    return last_pairs;
   }
 
   std::int64_t vote_weight(int level) const {
@@ -348,10 +395,14 @@ class DepthFirstSearch {
   int max_depth_ = 0;
   BitRows t1_, shares_no_node_, t2_;
   BitRows available_, path_ok_;
+  BitRows topology_ok_;              // T3 rows, written only by junction pushes
+  std::vector<int> topology_row_;    // [depth]: the row of topology_ok_/near_* in force
   std::vector<NearestJunction> near_p_, near_q_;
   std::vector<FeaturePair> path_;
   std::vector<RotationMoments> prefix_moments_;  // [k]: moments of path_[0, k)
   std::vector<int> correct_along_;
+  std::vector<std::int64_t> subtree_weight_;  // [level]: votes of electors below, not yet flushed
+  std::vector<std::int64_t> score_along_;     // [level]: best-elector pass, summed votes on path
   ElectorsSearchResult result_;
   std::vector<FeaturePair> best_;
   Mode mode_ = Mode::kVote;

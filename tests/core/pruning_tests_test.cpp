@@ -4,6 +4,7 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include <Eigen/SVD>
@@ -125,6 +126,49 @@ TEST(PruningTests, T4DistortionEqualsThePolarDecompositionDefinition) {
     if (r.determinant() < 0) r = -r;
     EXPECT_NEAR(one_sided_rotation_distortion(from, to), (a - r).norm(), 1e-9) << "trial " << trial;
   }
+}
+
+TEST(PruningTests, T4DecisionAgreesWithTheExactDistortion) {
+  // test_rotation_distortion decides RD <= eps from a threshold comparison on e1 (no RD); it
+  // must agree with the exact value (eps = +inf) wherever RD is not within rounding of eps,
+  // including reflections (eps >= sqrt 3) and thresholds both sides of typical values.
+  std::mt19937 rng(11);
+  std::normal_distribution<double> n(0.0, 1.0);
+  int decided = 0, passed = 0, reflected = 0;
+  for (int trial = 0; trial < 3000; ++trial) {
+    RotationMoments moments;
+    const Eigen::Matrix3d mix = Eigen::Matrix3d::Identity() + (0.2 + 0.3 * (trial % 5)) *
+                                                                  Eigen::Matrix3d::Random();
+    Eigen::Matrix3d flip = Eigen::Matrix3d::Identity();
+    if (trial % 7 == 0) flip(0, 0) = -1.0;
+    const int count = 3 + trial % 5;
+    for (int i = 0; i < count; ++i) {
+      const Eigen::Vector3d p(n(rng), n(rng), n(rng));
+      const Eigen::Vector3d q = flip * mix * p + 0.05 * Eigen::Vector3d(n(rng), n(rng), n(rng));
+      moments.add(p, q);
+    }
+    const Eigen::Vector3d cp(n(rng), n(rng), n(rng));
+    const Eigen::Vector3d cq = flip * mix * cp;
+    const RotationTest exact = test_rotation_distortion(
+        moments, cp, cq, std::numeric_limits<double>::infinity());
+    if (exact.verdict == RotationVerdict::kDegenerate) continue;
+    for (const double eps : {0.25, 0.5, 1.0, 1.5, 2.0, 3.0, 5.0}) {
+      if (std::abs(exact.distortion - eps) < 1e-9) continue;
+      const RotationTest quick = test_rotation_distortion(moments, cp, cq, eps);
+      const bool expected = exact.distortion <= eps;
+      ASSERT_EQ(quick.verdict == RotationVerdict::kPass, expected)
+          << "trial " << trial << " eps " << eps << " RD " << exact.distortion;
+      EXPECT_LE(quick.distortion, exact.distortion + 1e-9);  // a lower bound
+      ++decided;
+      passed += expected ? 1 : 0;
+      reflected += (flip(0, 0) < 0 && expected) ? 1 : 0;
+    }
+  }
+  // The sample exercises both verdicts and passing reflections.
+  EXPECT_GT(decided, 15000);
+  EXPECT_GT(passed, 3000);
+  EXPECT_LT(passed, decided - 3000);
+  EXPECT_GT(reflected, 50);
 }
 
 TEST(PruningTests, T4DegenerateConfigurationIsInfinite) {

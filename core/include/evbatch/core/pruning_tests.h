@@ -66,18 +66,42 @@ struct RotationMoments {
   void add(const Eigen::Vector3d& p_position, const Eigen::Vector3d& q_position);
 };
 
+// The same moments centred on their means, prepared once per set (tree node) so that a
+// candidate c costs only rank-one updates: sum (x_i - c)(x_i - c)^T = S + n (m - c)(m - c)^T
+// with S the centred scatter and m the mean. Plain arrays: this is the search's inner loop.
+struct CentredRotationMoments {
+  int count = 0;
+  double mean_p[3] = {0, 0, 0};
+  double mean_q[3] = {0, 0, 0};
+  double scatter_pp[6] = {0, 0, 0, 0, 0, 0};  // sum (p - m_p)(p - m_p)^T: xx xy xz yy yz zz
+  double scatter_qq[6] = {0, 0, 0, 0, 0, 0};  // the same for q
+  double scatter_qp[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};  // sum (q - m_q)(p - m_p)^T, row-major
+};
+
+[[nodiscard]] CentredRotationMoments centre_rotation_moments(const RotationMoments& moments);
+
 enum class RotationVerdict { kPass, kDistorted, kDegenerate };
 
 struct RotationTest {
   RotationVerdict verdict = RotationVerdict::kPass;
-  // RD_Omega when it was computed exactly; a lower bound when a bound settled the rejection.
+  // RD_Omega, or a bound on it that settled the verdict: a lower bound above epsilon_rd for a
+  // rejection, an upper bound within it for a pass. Exact when epsilon_rd is +infinity.
   double distortion = 0.0;
 };
 
 // Decides RD <= epsilon_rd. A degenerate fit (either side's vectors nearly coplanar:
-// det(G) <= tolerance^2 (tr G / 3)^3 for G = sum x x^T) is its own verdict. Rejections are
-// settled by exact bounds where possible: a reflection costs RD >= sqrt(3), and
-// RD >= | ||A||_F - sqrt(3) |; otherwise RD is computed from A's singular values.
+// det(G) <= tolerance^2 (tr G / 3)^3 for G = sum x x^T) is its own verdict. The decision is
+// exact but rarely needs RD itself: with e1 = sum of A's singular values,
+// RD^2 = ||A||_F^2 - 2 s e1 + 3 (s = sign det A), and e1 is bracketed from the invariants of
+// A^T A (see pruning_tests.cpp); the bracket narrows until it settles the verdict. A reflection
+// costs RD >= sqrt(3).
+[[nodiscard]] RotationTest test_rotation_distortion(const CentredRotationMoments& moments,
+                                                    const Eigen::Vector3d& candidate_p,
+                                                    const Eigen::Vector3d& candidate_q,
+                                                    double epsilon_rd,
+                                                    double degenerate_tolerance = 1e-6);
+
+// The same from raw moments: centre_rotation_moments then the test above (bit-identical).
 [[nodiscard]] RotationTest test_rotation_distortion(const RotationMoments& moments,
                                                     const Eigen::Vector3d& candidate_p,
                                                     const Eigen::Vector3d& candidate_q,
