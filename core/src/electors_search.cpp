@@ -56,6 +56,7 @@ class DepthFirstSearch {
     near_q_.assign(static_cast<std::size_t>(max_depth_ + 1) * Q.size(), {});
     path_.resize(max_depth_);
     prefix_moments_.resize(max_depth_ + 1);
+    last_pairs_.resize(max_depth_ + 1);
     correct_along_.assign(max_depth_ + 1, 0);
     subtree_weight_.assign(max_depth_ + 1, 0);
     score_along_.assign(max_depth_ + 1, 0);
@@ -305,43 +306,44 @@ class DepthFirstSearch {
     const bool use_t4 = options_.enable_t4 && level >= options_.t4_from_level;
     const bool vote_mode = mode_ == Mode::kVote;
     LevelStatistics& stats = result_.levels[level - 1];
-    bool t4_ready = false;
-    CentredRotationMoments moments;
+    // T4's moments depend on the path only: all its pairs (kept per depth), or the last d
+    // (summed once per node, on the first candidate that reaches T4).
+    const RotationMoments* moments = options_.t4_all_pairs ? &prefix_moments_[depth] : nullptr;
     const int first_word = first_rank / kWordBits;
     const int end_word = (rank_end + kWordBits - 1) / kWordBits;
-    // Counts for the statistics are taken word by word, before any child is visited, so
-    // they do not depend on caps hit inside the subtree.
-    if (vote_mode) {
-      std::int64_t all = 0, after_t1 = 0, after_t2 = 0, after_t3 = 0;
-      for (int w = first_word; w < end_word; ++w) {
-        Word bits = available[w] & range_mask(w, first_rank, rank_end);
-        all += std::popcount(bits);
-        bits &= t1[w];
-        after_t1 += std::popcount(bits);
-        if (use_t2) bits &= path_ok[w];
-        after_t2 += std::popcount(bits);
-        bits &= topology_ok[w];
-        after_t3 += std::popcount(bits);
-      }
-      stats.candidates += all;
-      stats.rejected_t1 += all - after_t1;
-      stats.rejected_t2 += after_t1 - after_t2;
-      stats.rejected_t3 += after_t2 - after_t3;
-    }
     for (int w = first_word; w < end_word; ++w) {
-      Word bits = available[w] & t1[w] & topology_ok[w] & range_mask(w, first_rank, rank_end);
-      if (use_t2) bits &= path_ok[w];
+      Word bits = available[w] & range_mask(w, first_rank, rank_end);
+      if (vote_mode) {  // Table 1's counts, word by word (a cap hit below stops them too)
+        const std::int64_t all = std::popcount(bits);
+        bits &= t1[w];
+        const std::int64_t after_t1 = std::popcount(bits);
+        if (use_t2) bits &= path_ok[w];
+        const std::int64_t after_t2 = std::popcount(bits);
+        bits &= topology_ok[w];
+        const std::int64_t after_t3 = std::popcount(bits);
+        stats.candidates += all;
+        stats.rejected_t1 += all - after_t1;
+        stats.rejected_t2 += after_t1 - after_t2;
+        stats.rejected_t3 += after_t2 - after_t3;
+      } else {
+        bits &= t1[w] & topology_ok[w];
+        if (use_t2) bits &= path_ok[w];
+      }
       while (bits != 0) {
         const int rank = w * kWordBits + std::countr_zero(bits);
         bits &= bits - 1;
         const FeaturePair candidate = order_.pair[rank];
         if (use_t4) {
-          if (!t4_ready) {  // T4's moments depend on the path only: once per node
-            moments = centre_rotation_moments(t4_moments(depth));
-            t4_ready = true;
+          if (moments == nullptr) {
+            RotationMoments& last_pairs = last_pairs_[depth];  // not a local: zeroing costs
+            last_pairs = RotationMoments{};
+            for (int i = depth - options_.t4_pair_count; i < depth; ++i) {
+              last_pairs.add(P_.embedded.col(path_[i].p), Q_.embedded.col(path_[i].q));
+            }
+            moments = &last_pairs;
           }
           const RotationTest t4 = test_rotation_distortion(
-              moments, P_.embedded.col(candidate.p), Q_.embedded.col(candidate.q),
+              *moments, P_.embedded.col(candidate.p), Q_.embedded.col(candidate.q),
               options_.epsilon_rd, options_.t4_degenerate_tolerance);
           if (t4.verdict != RotationVerdict::kPass) {
             if (vote_mode) {
@@ -369,17 +371,6 @@ class DepthFirstSearch {
     return mask;
   }
 
-  // The pairs T4 fits to: all of path_[0, depth) (prefix sums, added in path order like the
-  // reference), or the last d.
-  RotationMoments t4_moments(int depth) const {
-    if (options_.t4_all_pairs) return prefix_moments_[depth];
-    RotationMoments last_pairs;
-    for (int i = depth - options_.t4_pair_count; i < depth; ++i) {
-      last_pairs.add(P_.embedded.col(path_[i].p), Q_.embedded.col(path_[i].q));
-    }
-    return last_pairs;
-  }
-
   std::int64_t vote_weight(int level) const {
     std::int64_t weight = 1;
     for (int i = 0; i < options_.vote_level_power; ++i) weight *= level;
@@ -400,6 +391,7 @@ class DepthFirstSearch {
   std::vector<NearestJunction> near_p_, near_q_;
   std::vector<FeaturePair> path_;
   std::vector<RotationMoments> prefix_moments_;  // [k]: moments of path_[0, k)
+  std::vector<RotationMoments> last_pairs_;      // [k]: T4's last d pairs before depth k
   std::vector<int> correct_along_;
   std::vector<std::int64_t> subtree_weight_;  // [level]: votes of electors below, not yet flushed
   std::vector<std::int64_t> score_along_;     // [level]: best-elector pass, summed votes on path

@@ -47,36 +47,26 @@ bool passes_topology_test(const FeatureGraph& P, const FeatureGraph& Q,
 }
 
 void RotationMoments::add(const Eigen::Vector3d& p_position, const Eigen::Vector3d& q_position) {
+  // Welford: with d = x - m (old mean), m' = m + d / (n + 1) and S' = S + n / (n + 1) d d^T.
+  const double before = count;
   ++count;
-  pp.noalias() += p_position * p_position.transpose();
-  qq.noalias() += q_position * q_position.transpose();
-  qp.noalias() += q_position * p_position.transpose();
-  p += p_position;
-  q += q_position;
-}
-
-CentredRotationMoments centre_rotation_moments(const RotationMoments& m) {
-  CentredRotationMoments c;
-  c.count = m.count;
-  if (m.count == 0) return c;
-  const double n = m.count;
+  const double inverse = 1.0 / count;
+  const double weight = before * inverse;
+  const double dp[3] = {p_position[0] - mean_p[0], p_position[1] - mean_p[1], p_position[2] - mean_p[2]};
+  const double dq[3] = {q_position[0] - mean_q[0], q_position[1] - mean_q[1], q_position[2] - mean_q[2]};
   for (int i = 0; i < 3; ++i) {
-    c.mean_p[i] = m.p[i] / n;
-    c.mean_q[i] = m.q[i] / n;
+    mean_p[i] += dp[i] * inverse;
+    mean_q[i] += dq[i] * inverse;
   }
   static constexpr int kRow[6] = {0, 0, 0, 1, 1, 2};
   static constexpr int kCol[6] = {0, 1, 2, 1, 2, 2};
   for (int k = 0; k < 6; ++k) {
-    const int r = kRow[k], col = kCol[k];
-    c.scatter_pp[k] = m.pp(r, col) - n * c.mean_p[r] * c.mean_p[col];
-    c.scatter_qq[k] = m.qq(r, col) - n * c.mean_q[r] * c.mean_q[col];
+    scatter_pp[k] += weight * dp[kRow[k]] * dp[kCol[k]];
+    scatter_qq[k] += weight * dq[kRow[k]] * dq[kCol[k]];
   }
   for (int r = 0; r < 3; ++r) {
-    for (int col = 0; col < 3; ++col) {
-      c.scatter_qp[3 * r + col] = m.qp(r, col) - n * c.mean_q[r] * c.mean_p[col];
-    }
+    for (int c = 0; c < 3; ++c) scatter_qp[3 * r + c] += weight * dq[r] * dp[c];
   }
-  return c;
 }
 
 namespace {
@@ -176,7 +166,7 @@ inline DirectionResult decide_direction(const double a[9], double epsilon, bool 
 
 }  // namespace
 
-RotationTest test_rotation_distortion(const CentredRotationMoments& m, const Eigen::Vector3d& cp,
+RotationTest test_rotation_distortion(const RotationMoments& m, const Eigen::Vector3d& cp,
                                       const Eigen::Vector3d& cq, double epsilon_rd,
                                       double degenerate_tolerance) {
   // With u = c_p - mean_p and v = c_q - mean_q: sum (p_i - c_p)(p_i - c_p)^T = S_pp + n u u^T,
@@ -204,14 +194,19 @@ RotationTest test_rotation_distortion(const CentredRotationMoments& m, const Eig
     result.distortion = std::numeric_limits<double>::infinity();
     return result;
   }
-  // Forward A_pq = K G_p^-1 (maps the p vectors onto the q vectors), then A_qp = K^T G_q^-1.
-  double a[9];
+  // Forward A_pq = K G_p^-1 (maps the p vectors onto the q vectors) and A_qp = K^T G_q^-1,
+  // both formed before either is decided: independent work the CPU overlaps.
+  double a[9], b[9];
   const double inverse_p = 1.0 / det_p;
+  const double inverse_q = 1.0 / det_q;
   for (int r = 0; r < 3; ++r) {
     for (int c = 0; c < 3; ++c) {
       a[3 * r + c] = (cross[3 * r] * packed(adj_p, 0, c) + cross[3 * r + 1] * packed(adj_p, 1, c) +
                       cross[3 * r + 2] * packed(adj_p, 2, c)) *
                      inverse_p;
+      b[3 * r + c] = (cross[r] * packed(adj_q, 0, c) + cross[3 + r] * packed(adj_q, 1, c) +
+                      cross[6 + r] * packed(adj_q, 2, c)) *
+                     inverse_q;
     }
   }
   const bool exact = !(epsilon_rd < std::numeric_limits<double>::infinity());
@@ -221,25 +216,10 @@ RotationTest test_rotation_distortion(const CentredRotationMoments& m, const Eig
     result.verdict = RotationVerdict::kDistorted;
     return result;
   }
-  const double inverse_q = 1.0 / det_q;
-  for (int r = 0; r < 3; ++r) {
-    for (int c = 0; c < 3; ++c) {
-      a[3 * r + c] = (cross[r] * packed(adj_q, 0, c) + cross[3 + r] * packed(adj_q, 1, c) +
-                      cross[6 + r] * packed(adj_q, 2, c)) *
-                     inverse_q;
-    }
-  }
-  const DirectionResult backward = decide_direction(a, epsilon_rd, exact);
+  const DirectionResult backward = decide_direction(b, epsilon_rd, exact);
   result.distortion = std::max(forward.distortion, backward.distortion);
   result.verdict = backward.pass ? RotationVerdict::kPass : RotationVerdict::kDistorted;
   return result;
-}
-
-RotationTest test_rotation_distortion(const RotationMoments& m, const Eigen::Vector3d& cp,
-                                      const Eigen::Vector3d& cq, double epsilon_rd,
-                                      double degenerate_tolerance) {
-  return test_rotation_distortion(centre_rotation_moments(m), cp, cq, epsilon_rd,
-                                  degenerate_tolerance);
 }
 
 double one_sided_rotation_distortion(const Eigen::Matrix3Xd& from, const Eigen::Matrix3Xd& to,

@@ -51,34 +51,22 @@ struct FeaturePair {
                                                    const Eigen::Matrix3Xd& to,
                                                    double degenerate_tolerance = 1e-6);
 
-// T4 from first and second moments of the earlier pairs' embedded positions, so that a
-// candidate costs O(1) fixed-size 3x3 work however many pairs the fit uses: with x_i = p_i - c_p
-// and y_i = q_i - c_q, sum x x^T, sum y x^T and sum y y^T follow from sums over p_i and q_i.
-// The search and the breadth-first reference accumulate moments in path order, so both compute
-// bit-identical values.
+// T4 from the centred first and second moments of the earlier pairs' embedded positions, so
+// that a candidate c costs O(1) fixed-size 3x3 work however many pairs the fit uses: with
+// x_i = p_i - c_p, sum x x^T = S_pp + n (m_p - c_p)(m_p - c_p)^T (S the centred scatter, m the
+// mean), and likewise for sum y y^T and sum y x^T. add() updates means and scatters in one
+// pass (Welford), so a depth-first search keeps them per depth at O(1) per push. The search
+// and the breadth-first reference add pairs in path order, so both compute bit-identical
+// values. Plain arrays: this is the search's inner loop.
 struct RotationMoments {
-  int count = 0;
-  Eigen::Matrix3d pp = Eigen::Matrix3d::Zero();  // sum p p^T
-  Eigen::Matrix3d qq = Eigen::Matrix3d::Zero();  // sum q q^T
-  Eigen::Matrix3d qp = Eigen::Matrix3d::Zero();  // sum q p^T
-  Eigen::Vector3d p = Eigen::Vector3d::Zero();   // sum p
-  Eigen::Vector3d q = Eigen::Vector3d::Zero();   // sum q
-  void add(const Eigen::Vector3d& p_position, const Eigen::Vector3d& q_position);
-};
-
-// The same moments centred on their means, prepared once per set (tree node) so that a
-// candidate c costs only rank-one updates: sum (x_i - c)(x_i - c)^T = S + n (m - c)(m - c)^T
-// with S the centred scatter and m the mean. Plain arrays: this is the search's inner loop.
-struct CentredRotationMoments {
   int count = 0;
   double mean_p[3] = {0, 0, 0};
   double mean_q[3] = {0, 0, 0};
   double scatter_pp[6] = {0, 0, 0, 0, 0, 0};  // sum (p - m_p)(p - m_p)^T: xx xy xz yy yz zz
   double scatter_qq[6] = {0, 0, 0, 0, 0, 0};  // the same for q
   double scatter_qp[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};  // sum (q - m_q)(p - m_p)^T, row-major
+  void add(const Eigen::Vector3d& p_position, const Eigen::Vector3d& q_position);
 };
-
-[[nodiscard]] CentredRotationMoments centre_rotation_moments(const RotationMoments& moments);
 
 enum class RotationVerdict { kPass, kDistorted, kDegenerate };
 
@@ -95,13 +83,6 @@ struct RotationTest {
 // RD^2 = ||A||_F^2 - 2 s e1 + 3 (s = sign det A), and e1 is bracketed from the invariants of
 // A^T A (see pruning_tests.cpp); the bracket narrows until it settles the verdict. A reflection
 // costs RD >= sqrt(3).
-[[nodiscard]] RotationTest test_rotation_distortion(const CentredRotationMoments& moments,
-                                                    const Eigen::Vector3d& candidate_p,
-                                                    const Eigen::Vector3d& candidate_q,
-                                                    double epsilon_rd,
-                                                    double degenerate_tolerance = 1e-6);
-
-// The same from raw moments: centre_rotation_moments then the test above (bit-identical).
 [[nodiscard]] RotationTest test_rotation_distortion(const RotationMoments& moments,
                                                     const Eigen::Vector3d& candidate_p,
                                                     const Eigen::Vector3d& candidate_q,
