@@ -271,7 +271,7 @@ class DepthFirstSearch {
     subtree_weight_[level] = 0;
   }
 
-  void check_caps() {
+  inline void check_caps() {
     if (mode_ == Mode::kBestElector) {
       if (result_.tree_nodes >= first_pass_tree_nodes_) stop_ = true;
       return;

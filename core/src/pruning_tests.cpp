@@ -2,6 +2,7 @@
 
 #include <Eigen/Dense>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -48,9 +49,15 @@ bool passes_topology_test(const FeatureGraph& P, const FeatureGraph& Q,
 
 void RotationMoments::add(const Eigen::Vector3d& p_position, const Eigen::Vector3d& q_position) {
   // Welford: with d = x - m (old mean), m' = m + d / (n + 1) and S' = S + n / (n + 1) d d^T.
+  // Reciprocals of small counts from a table: a division per push is on the search's path.
+  static constexpr auto kReciprocal = [] {
+    std::array<double, 65> table{};
+    for (int i = 1; i < 65; ++i) table[i] = 1.0 / i;
+    return table;
+  }();
   const double before = count;
   ++count;
-  const double inverse = 1.0 / count;
+  const double inverse = count < 65 ? kReciprocal[count] : 1.0 / count;
   const double weight = before * inverse;
   const double dp[3] = {p_position[0] - mean_p[0], p_position[1] - mean_p[1], p_position[2] - mean_p[2]};
   const double dq[3] = {q_position[0] - mean_q[0], q_position[1] - mean_q[1], q_position[2] - mean_q[2]};
@@ -151,8 +158,7 @@ inline DirectionResult decide_direction(const double a[9], double epsilon, bool 
       const double excess = t * t - tr;
       pass = !(t < 0.0 || excess < 0.0 || 4.0 * (i2 + 2.0 * e3 * t) > excess * excess);
     }
-    const double lower = det < 0.0 ? kSqrt3 : std::abs(std::sqrt(tr) - kSqrt3);
-    return {pass, lower};
+    return {pass, det < 0.0 ? kSqrt3 : 0.0};  // no RD needed: only a trivial lower bound
   }
   double low = std::sqrt(tr + 2.0 * std::sqrt(i2));
   double high = kSqrt3 * std::sqrt(tr);

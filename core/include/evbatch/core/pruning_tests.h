@@ -72,8 +72,8 @@ enum class RotationVerdict { kPass, kDistorted, kDegenerate };
 
 struct RotationTest {
   RotationVerdict verdict = RotationVerdict::kPass;
-  // RD_Omega, or a bound on it that settled the verdict: a lower bound above epsilon_rd for a
-  // rejection, an upper bound within it for a pass. Exact when epsilon_rd is +infinity.
+  // RD_Omega when epsilon_rd is +infinity; otherwise only a lower bound on it (the verdict is
+  // decided without RD: see below).
   double distortion = 0.0;
 };
 
