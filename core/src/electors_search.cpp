@@ -128,6 +128,7 @@ class DepthFirstSearch {
       for (auto& level : result_.levels) level = LevelStatistics{level.level};
     }
     std::fill(subtree_weight_.begin(), subtree_weight_.end(), 0);
+    moments_valid_ = 0;
     // Root state: every pair the kinds allow is available, no path constraint yet.
     Word* root_available = available_.row(0);
     std::fill(root_available, root_available + words_, 0);
@@ -181,8 +182,7 @@ class DepthFirstSearch {
       }
     }
     update_topology(depth, pair, rank);
-    prefix_moments_[depth + 1] = prefix_moments_[depth];
-    prefix_moments_[depth + 1].add(P_.embedded.col(pair.p), Q_.embedded.col(pair.q));
+    moments_valid_ = std::min(moments_valid_, depth);  // path_[depth] changed
     const bool correct =
         correct_ != nullptr && (*correct_)[static_cast<std::size_t>(pair.p) * Q_.size() + pair.q];
     correct_along_[depth + 1] = correct_along_[depth] + (correct ? 1 : 0);
@@ -308,7 +308,7 @@ class DepthFirstSearch {
     LevelStatistics& stats = result_.levels[level - 1];
     // T4's moments depend on the path only: all its pairs (kept per depth), or the last d
     // (summed once per node, on the first candidate that reaches T4).
-    const RotationMoments* moments = options_.t4_all_pairs ? &prefix_moments_[depth] : nullptr;
+    const RotationMoments* moments = nullptr;
     const int first_word = first_rank / kWordBits;
     const int end_word = (rank_end + kWordBits - 1) / kWordBits;
     for (int w = first_word; w < end_word; ++w) {
@@ -334,7 +334,9 @@ class DepthFirstSearch {
         bits &= bits - 1;
         const FeaturePair candidate = order_.pair[rank];
         if (use_t4) {
-          if (moments == nullptr) {
+          if (moments == nullptr && options_.t4_all_pairs) {
+            moments = &prefix_moments(depth);
+          } else if (moments == nullptr) {
             RotationMoments& last_pairs = last_pairs_[depth];  // not a local: zeroing costs
             last_pairs = RotationMoments{};
             for (int i = depth - options_.t4_pair_count; i < depth; ++i) {
@@ -360,6 +362,17 @@ class DepthFirstSearch {
         if (stop_) return;
       }
     }
+  }
+
+  // Moments of path_[0, depth), extended from the deepest valid prefix: only nodes with a
+  // candidate at T4 pay for them (half the nodes of a large search are leaves).
+  const RotationMoments& prefix_moments(int depth) {
+    for (; moments_valid_ < depth; ++moments_valid_) {
+      const FeaturePair pair = path_[moments_valid_];
+      prefix_moments_[moments_valid_ + 1] = prefix_moments_[moments_valid_];
+      prefix_moments_[moments_valid_ + 1].add(P_.embedded.col(pair.p), Q_.embedded.col(pair.q));
+    }
+    return prefix_moments_[depth];
   }
 
   // Bits of word w at ranks in [first, end).
@@ -390,7 +403,8 @@ class DepthFirstSearch {
   std::vector<int> topology_row_;    // [depth]: the row of topology_ok_/near_* in force
   std::vector<NearestJunction> near_p_, near_q_;
   std::vector<FeaturePair> path_;
-  std::vector<RotationMoments> prefix_moments_;  // [k]: moments of path_[0, k)
+  std::vector<RotationMoments> prefix_moments_;  // [k]: moments of path_[0, k), k <= moments_valid_
+  int moments_valid_ = 0;
   std::vector<RotationMoments> last_pairs_;      // [k]: T4's last d pairs before depth k
   std::vector<int> correct_along_;
   std::vector<std::int64_t> subtree_weight_;  // [level]: votes of electors below, not yet flushed
