@@ -27,6 +27,9 @@ target_include_directories(evbatch_core PUBLIC
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(evbatch_core PUBLIC Eigen3::Eigen)
 target_compile_features(evbatch_core PUBLIC cxx_std_20)
+# No fused multiply-add contraction: T4 tests two candidates per vector (rotation_kernel.h) and
+# must round exactly like the scalar reference, and results must not depend on the target CPU.
+target_compile_options(evbatch_core PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-ffp-contract=off>)
 # The search counts candidates with popcount on every expanded node; without -mpopcnt GCC calls
 # libgcc's software version. POPCNT is in every x86-64 CPU since 2008 (x86-64-v2).
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")

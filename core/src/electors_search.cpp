@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "internal/pair_order.h"
+#include "internal/rotation_kernel.h"
 
 namespace evbatch {
 namespace {
@@ -329,32 +330,14 @@ class DepthFirstSearch {
         bits &= t1[w] & topology_ok[w];
         if (use_t2) bits &= path_ok[w];
       }
+      if (use_t4 && bits != 0) {
+        if (moments == nullptr) moments = &t4_moments(depth);
+        bits = passing_t4(*moments, w, bits, vote_mode ? &stats : nullptr);
+      }
       while (bits != 0) {
         const int rank = w * kWordBits + std::countr_zero(bits);
         bits &= bits - 1;
         const FeaturePair candidate = order_.pair[rank];
-        if (use_t4) {
-          if (moments == nullptr && options_.t4_all_pairs) {
-            moments = &prefix_moments(depth);
-          } else if (moments == nullptr) {
-            RotationMoments& last_pairs = last_pairs_[depth];  // not a local: zeroing costs
-            last_pairs = RotationMoments{};
-            for (int i = depth - options_.t4_pair_count; i < depth; ++i) {
-              last_pairs.add(P_.embedded.col(path_[i].p), Q_.embedded.col(path_[i].q));
-            }
-            moments = &last_pairs;
-          }
-          const RotationTest t4 = test_rotation_distortion(
-              *moments, P_.embedded.col(candidate.p), Q_.embedded.col(candidate.q),
-              options_.epsilon_rd, options_.t4_degenerate_tolerance);
-          if (t4.verdict != RotationVerdict::kPass) {
-            if (vote_mode) {
-              ++stats.rejected_t4;
-              if (t4.verdict == RotationVerdict::kDegenerate) ++stats.t4_degenerate;
-            }
-            continue;
-          }
-        }
         push(depth, candidate, rank);
         record_accepted(level);
         if (!stop_) expand(depth + 1, rank + 1, order_.size());
@@ -362,6 +345,55 @@ class DepthFirstSearch {
         if (stop_) return;
       }
     }
+  }
+
+  // T4's moments for the node at `depth`: all its pairs, or the last d.
+  const RotationMoments& t4_moments(int depth) {
+    if (options_.t4_all_pairs) return prefix_moments(depth);
+    RotationMoments& last_pairs = last_pairs_[depth];
+    last_pairs = RotationMoments{};
+    for (int i = depth - options_.t4_pair_count; i < depth; ++i) {
+      last_pairs.add(P_.embedded.col(path_[i].p), Q_.embedded.col(path_[i].q));
+    }
+    return last_pairs;
+  }
+
+  // The candidates of word w (`bits`) that pass T4, tested two at a time where the compiler
+  // offers two-lane vectors (bit-identical to one at a time); counts rejections in `stats`.
+  Word passing_t4(const RotationMoments& moments, int w, Word bits, LevelStatistics* stats) const {
+    int ranks[kWordBits];
+    int count = 0;
+    for (Word b = bits; b != 0; b &= b - 1) ranks[count++] = w * kWordBits + std::countr_zero(b);
+    Word passed = 0;
+    const auto record = [&](int rank, const RotationTest& t4) {
+      if (t4.verdict == RotationVerdict::kPass) {
+        passed |= Word{1} << (rank % kWordBits);
+      } else if (stats != nullptr) {
+        ++stats->rejected_t4;
+        if (t4.verdict == RotationVerdict::kDegenerate) ++stats->t4_degenerate;
+      }
+    };
+    int i = 0;
+#if defined(EVBATCH_HAVE_DOUBLE2)
+    for (; i + 1 < count; i += 2) {
+      const FeaturePair a = order_.pair[ranks[i]];
+      const FeaturePair b = order_.pair[ranks[i + 1]];
+      RotationTest t4[2];
+      internal::test_rotation_distortion_pair(
+          moments, P_.embedded.col(a.p).data(), Q_.embedded.col(a.q).data(),
+          P_.embedded.col(b.p).data(), Q_.embedded.col(b.q).data(), options_.epsilon_rd,
+          options_.t4_degenerate_tolerance, t4);
+      record(ranks[i], t4[0]);
+      record(ranks[i + 1], t4[1]);
+    }
+#endif
+    for (; i < count; ++i) {
+      const FeaturePair a = order_.pair[ranks[i]];
+      record(ranks[i], test_rotation_distortion(moments, P_.embedded.col(a.p), Q_.embedded.col(a.q),
+                                                options_.epsilon_rd,
+                                                options_.t4_degenerate_tolerance));
+    }
+    return passed;
   }
 
   // Moments of path_[0, depth), extended from the deepest valid prefix: only nodes with a
