@@ -389,9 +389,11 @@ class DepthFirstSearch {
 #endif
     for (; i < count; ++i) {
       const FeaturePair a = order_.pair[ranks[i]];
-      record(ranks[i], test_rotation_distortion(moments, P_.embedded.col(a.p), Q_.embedded.col(a.q),
-                                                options_.epsilon_rd,
-                                                options_.t4_degenerate_tolerance));
+      const internal::RotationInvariants<double> x = internal::rotation_invariants<double>(
+          moments, P_.embedded.col(a.p).data(), Q_.embedded.col(a.q).data());
+      record(ranks[i], internal::decide_rotation(x.trace_p, x.det_p, x.trace_q, x.det_q, x.forward,
+                                                 x.backward, options_.epsilon_rd,
+                                                 options_.t4_degenerate_tolerance));
     }
     return passed;
   }
