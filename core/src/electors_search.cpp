@@ -379,7 +379,7 @@ class DepthFirstSearch {
       const FeaturePair a = order_.pair[ranks[i]];
       const FeaturePair b = order_.pair[ranks[i + 1]];
       RotationTest t4[2];
-      internal::test_rotation_distortion_pair(
+      internal::test_rotation_pair(
           moments, P_.embedded.col(a.p).data(), Q_.embedded.col(a.q).data(),
           P_.embedded.col(b.p).data(), Q_.embedded.col(b.q).data(), options_.epsilon_rd,
           options_.t4_degenerate_tolerance, t4);
@@ -389,11 +389,9 @@ class DepthFirstSearch {
 #endif
     for (; i < count; ++i) {
       const FeaturePair a = order_.pair[ranks[i]];
-      const internal::RotationInvariants<double> x = internal::rotation_invariants<double>(
-          moments, P_.embedded.col(a.p).data(), Q_.embedded.col(a.q).data());
-      record(ranks[i], internal::decide_rotation(x.trace_p, x.det_p, x.trace_q, x.det_q, x.forward,
-                                                 x.backward, options_.epsilon_rd,
-                                                 options_.t4_degenerate_tolerance));
+      record(ranks[i], internal::test_rotation(moments, P_.embedded.col(a.p).data(),
+                                               Q_.embedded.col(a.q).data(), options_.epsilon_rd,
+                                               options_.t4_degenerate_tolerance));
     }
     return passed;
   }

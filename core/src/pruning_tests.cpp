@@ -81,11 +81,7 @@ void RotationMoments::add(const Eigen::Vector3d& p_position, const Eigen::Vector
 RotationTest test_rotation_distortion(const RotationMoments& m, const Eigen::Vector3d& cp,
                                       const Eigen::Vector3d& cq, double epsilon_rd,
                                       double degenerate_tolerance) {
-  const double p[3] = {cp[0], cp[1], cp[2]};
-  const double q[3] = {cq[0], cq[1], cq[2]};
-  const internal::RotationInvariants<double> x = internal::rotation_invariants<double>(m, p, q);
-  return internal::decide_rotation(x.trace_p, x.det_p, x.trace_q, x.det_q, x.forward, x.backward,
-                                   epsilon_rd, degenerate_tolerance);
+  return internal::test_rotation(m, cp.data(), cq.data(), epsilon_rd, degenerate_tolerance);
 }
 
 double one_sided_rotation_distortion(const Eigen::Matrix3Xd& from, const Eigen::Matrix3Xd& to,

@@ -1,6 +1,6 @@
 #pragma once
 // T4's arithmetic (paper §4.2, rotation distortion), split so that the search can test two
-// candidates at once: rotation_invariants<V> forms, per candidate, the invariants of the two
+// candidates at once: RotationKernel<V> forms, per candidate, the invariants of the two
 // fitted maps A_pq and A_qp; decide_direction turns one map's invariants into the verdict.
 // V is double or a two-lane GCC vector of doubles: the template performs exactly the same
 // IEEE operations in the same order for each lane, so both give bit-identical verdicts (the
@@ -71,49 +71,71 @@ inline V symmetric_adjugate(const V g[6], V adj[6]) {
   return g[0] * adj[0] + g[1] * adj[1] + g[2] * adj[2];
 }
 
+// T4's work for one candidate, in two halves: forward() forms G_p, G_q, K and A_pq's
+// invariants; backward() adds A_qp's, needed only where A_pq passed.
 // cp, cq: the candidate's embedded positions (x, y, z), one lane per candidate. With
 // u = c_p - mean_p and v = c_q - mean_q: sum (p_i - c_p)(p_i - c_p)^T = S_pp + n u u^T, and
 // likewise for the q side and the cross term K = sum (q_i - c_q)(p_i - c_p)^T.
 template <class V>
-inline RotationInvariants<V> rotation_invariants(const RotationMoments& m, const V cp[3],
-                                                 const V cq[3]) {
-  const double n = m.count;
-  const V u[3] = {cp[0] - m.mean_p[0], cp[1] - m.mean_p[1], cp[2] - m.mean_p[2]};
-  const V v[3] = {cq[0] - m.mean_q[0], cq[1] - m.mean_q[1], cq[2] - m.mean_q[2]};
-  constexpr int kRow[6] = {0, 0, 0, 1, 1, 2};
-  constexpr int kCol[6] = {0, 1, 2, 1, 2, 2};
-  V gram_p[6], gram_q[6], cross[9];
-  for (int k = 0; k < 6; ++k) {
-    gram_p[k] = m.scatter_pp[k] + n * u[kRow[k]] * u[kCol[k]];
-    gram_q[k] = m.scatter_qq[k] + n * v[kRow[k]] * v[kCol[k]];
-  }
-  for (int r = 0; r < 3; ++r) {
-    for (int c = 0; c < 3; ++c) cross[3 * r + c] = m.scatter_qp[3 * r + c] + n * v[r] * u[c];
-  }
-  V adj_p[6], adj_q[6];
-  RotationInvariants<V> out;
-  out.det_p = symmetric_adjugate(gram_p, adj_p);
-  out.det_q = symmetric_adjugate(gram_q, adj_q);
-  out.trace_p = gram_p[0] + gram_p[3] + gram_p[5];
-  out.trace_q = gram_q[0] + gram_q[3] + gram_q[5];
-  constexpr int kPacked[3][3] = {{0, 1, 2}, {1, 3, 4}, {2, 4, 5}};
-  const V inverse_p = broadcast<V>(1.0) / out.det_p;
-  const V inverse_q = broadcast<V>(1.0) / out.det_q;
-  V a[9], b[9];
-  for (int r = 0; r < 3; ++r) {
-    for (int c = 0; c < 3; ++c) {
-      a[3 * r + c] = (cross[3 * r] * adj_p[kPacked[0][c]] + cross[3 * r + 1] * adj_p[kPacked[1][c]] +
-                      cross[3 * r + 2] * adj_p[kPacked[2][c]]) *
-                     inverse_p;
-      b[3 * r + c] = (cross[r] * adj_q[kPacked[0][c]] + cross[3 + r] * adj_q[kPacked[1][c]] +
-                      cross[6 + r] * adj_q[kPacked[2][c]]) *
-                     inverse_q;
+class RotationKernel {
+ public:
+  RotationKernel(const RotationMoments& m, const V cp[3], const V cq[3]) {
+    const double n = m.count;
+    const V u[3] = {cp[0] - m.mean_p[0], cp[1] - m.mean_p[1], cp[2] - m.mean_p[2]};
+    const V v[3] = {cq[0] - m.mean_q[0], cq[1] - m.mean_q[1], cq[2] - m.mean_q[2]};
+    constexpr int kRow[6] = {0, 0, 0, 1, 1, 2};
+    constexpr int kCol[6] = {0, 1, 2, 1, 2, 2};
+    V gram_p[6], gram_q[6];
+    for (int k = 0; k < 6; ++k) {
+      gram_p[k] = m.scatter_pp[k] + n * u[kRow[k]] * u[kCol[k]];
+      gram_q[k] = m.scatter_qq[k] + n * v[kRow[k]] * v[kCol[k]];
     }
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 3; ++c) cross_[3 * r + c] = m.scatter_qp[3 * r + c] + n * v[r] * u[c];
+    }
+    out_.det_p = symmetric_adjugate(gram_p, adj_p_);
+    out_.det_q = symmetric_adjugate(gram_q, adj_q_);
+    out_.trace_p = gram_p[0] + gram_p[3] + gram_p[5];
+    out_.trace_q = gram_q[0] + gram_q[3] + gram_q[5];
   }
-  out.forward = map_invariants(a);
-  out.backward = map_invariants(b);
-  return out;
-}
+
+  // A_pq = K G_p^-1 (maps the p vectors onto the q vectors).
+  void forward() {
+    const V inverse = broadcast<V>(1.0) / out_.det_p;
+    V a[9];
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 3; ++c) {
+        a[3 * r + c] = (cross_[3 * r] * adj_p_[kPacked[0][c]] +
+                        cross_[3 * r + 1] * adj_p_[kPacked[1][c]] +
+                        cross_[3 * r + 2] * adj_p_[kPacked[2][c]]) *
+                       inverse;
+      }
+    }
+    out_.forward = map_invariants(a);
+  }
+
+  // A_qp = K^T G_q^-1.
+  void backward() {
+    const V inverse = broadcast<V>(1.0) / out_.det_q;
+    V b[9];
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 3; ++c) {
+        b[3 * r + c] = (cross_[r] * adj_q_[kPacked[0][c]] + cross_[3 + r] * adj_q_[kPacked[1][c]] +
+                        cross_[6 + r] * adj_q_[kPacked[2][c]]) *
+                       inverse;
+      }
+    }
+    out_.backward = map_invariants(b);
+  }
+
+  const RotationInvariants<V>& invariants() const { return out_; }
+
+ private:
+  static constexpr int kPacked[3][3] = {{0, 1, 2}, {1, 3, 4}, {2, 4, 5}};
+  V cross_[9];
+  V adj_p_[6], adj_q_[6];
+  RotationInvariants<V> out_;
+};
 
 // Nearly coplanar vectors: det(G) <= tolerance^2 (tr G / 3)^3.
 inline bool is_degenerate(double trace, double det, double tolerance) {
@@ -172,47 +194,77 @@ inline DirectionResult decide_direction(double tr, double i2, double det, double
   return {rd <= epsilon, rd};
 }
 
-// The verdict from one lane's invariants.
-inline RotationTest decide_rotation(double trace_p, double det_p, double trace_q, double det_q,
-                                    const MapInvariants<double>& forward,
-                                    const MapInvariants<double>& backward, double epsilon_rd,
-                                    double degenerate_tolerance) {
-  RotationTest result;
-  if (is_degenerate(trace_p, det_p, degenerate_tolerance) ||
-      is_degenerate(trace_q, det_q, degenerate_tolerance)) {
-    result.verdict = RotationVerdict::kDegenerate;
-    result.distortion = std::numeric_limits<double>::infinity();
-    return result;
+// The verdict's steps for one lane: degeneracy, then A_pq (reject or go on), then A_qp.
+inline bool degenerate_rotation(double trace_p, double det_p, double trace_q, double det_q,
+                                double degenerate_tolerance) {
+  return is_degenerate(trace_p, det_p, degenerate_tolerance) ||
+         is_degenerate(trace_q, det_q, degenerate_tolerance);
+}
+
+inline RotationTest degenerate_verdict() {
+  return {RotationVerdict::kDegenerate, std::numeric_limits<double>::infinity()};
+}
+
+inline bool is_exact(double epsilon_rd) {
+  return !(epsilon_rd < std::numeric_limits<double>::infinity());
+}
+
+// One candidate, one at a time.
+inline RotationTest test_rotation(const RotationMoments& m, const double* cp, const double* cq,
+                                  double epsilon_rd, double degenerate_tolerance) {
+  RotationKernel<double> kernel(m, cp, cq);
+  const RotationInvariants<double>& x = kernel.invariants();
+  if (degenerate_rotation(x.trace_p, x.det_p, x.trace_q, x.det_q, degenerate_tolerance)) {
+    return degenerate_verdict();
   }
-  const bool exact = !(epsilon_rd < std::numeric_limits<double>::infinity());
-  const DirectionResult f = decide_direction(forward.tr, forward.i2, forward.det, epsilon_rd, exact);
-  result.distortion = f.distortion;
-  if (!f.pass) {
-    result.verdict = RotationVerdict::kDistorted;
-    return result;
-  }
+  const bool exact = is_exact(epsilon_rd);
+  kernel.forward();
+  const DirectionResult f =
+      decide_direction(x.forward.tr, x.forward.i2, x.forward.det, epsilon_rd, exact);
+  if (!f.pass) return {RotationVerdict::kDistorted, f.distortion};
+  kernel.backward();
   const DirectionResult b =
-      decide_direction(backward.tr, backward.i2, backward.det, epsilon_rd, exact);
-  result.distortion = std::max(f.distortion, b.distortion);
-  result.verdict = b.pass ? RotationVerdict::kPass : RotationVerdict::kDistorted;
-  return result;
+      decide_direction(x.backward.tr, x.backward.i2, x.backward.det, epsilon_rd, exact);
+  return {b.pass ? RotationVerdict::kPass : RotationVerdict::kDistorted,
+          std::max(f.distortion, b.distortion)};
 }
 
 #if defined(EVBATCH_HAVE_DOUBLE2)
-// Two candidates against the same moments, one per lane; bit-identical to two scalar calls.
-inline void test_rotation_distortion_pair(const RotationMoments& m, const double* cp0,
-                                          const double* cq0, const double* cp1,
-                                          const double* cq1, double epsilon_rd,
-                                          double degenerate_tolerance, RotationTest out[2]) {
+// Two candidates against the same moments, one per lane; bit-identical to two scalar calls
+// (A_qp is formed only when a lane still needs it).
+inline void test_rotation_pair(const RotationMoments& m, const double* cp0, const double* cq0,
+                               const double* cp1, const double* cq1, double epsilon_rd,
+                               double degenerate_tolerance, RotationTest out[2]) {
   const Double2 cp[3] = {{cp0[0], cp1[0]}, {cp0[1], cp1[1]}, {cp0[2], cp1[2]}};
   const Double2 cq[3] = {{cq0[0], cq1[0]}, {cq0[1], cq1[1]}, {cq0[2], cq1[2]}};
-  const RotationInvariants<Double2> lanes = rotation_invariants<Double2>(m, cp, cq);
+  RotationKernel<Double2> kernel(m, cp, cq);
+  const RotationInvariants<Double2>& x = kernel.invariants();
+  const bool exact = is_exact(epsilon_rd);
+  kernel.forward();
+  bool open[2] = {false, false};
+  DirectionResult f[2];
   for (int lane = 0; lane < 2; ++lane) {
-    out[lane] = decide_rotation(
-        lanes.trace_p[lane], lanes.det_p[lane], lanes.trace_q[lane], lanes.det_q[lane],
-        {lanes.forward.tr[lane], lanes.forward.i2[lane], lanes.forward.det[lane]},
-        {lanes.backward.tr[lane], lanes.backward.i2[lane], lanes.backward.det[lane]},
-        epsilon_rd, degenerate_tolerance);
+    if (degenerate_rotation(x.trace_p[lane], x.det_p[lane], x.trace_q[lane], x.det_q[lane],
+                            degenerate_tolerance)) {
+      out[lane] = degenerate_verdict();
+      continue;
+    }
+    f[lane] = decide_direction(x.forward.tr[lane], x.forward.i2[lane], x.forward.det[lane],
+                               epsilon_rd, exact);
+    if (!f[lane].pass) {
+      out[lane] = {RotationVerdict::kDistorted, f[lane].distortion};
+      continue;
+    }
+    open[lane] = true;
+  }
+  if (!open[0] && !open[1]) return;
+  kernel.backward();
+  for (int lane = 0; lane < 2; ++lane) {
+    if (!open[lane]) continue;
+    const DirectionResult b = decide_direction(x.backward.tr[lane], x.backward.i2[lane],
+                                               x.backward.det[lane], epsilon_rd, exact);
+    out[lane] = {b.pass ? RotationVerdict::kPass : RotationVerdict::kDistorted,
+                 std::max(f[lane].distortion, b.distortion)};
   }
 }
 #endif
