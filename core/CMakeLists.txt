@@ -12,6 +12,7 @@ set(EVBATCH_CORE_SOURCES
   src/voting.cpp
   src/assignment_baseline.cpp
   src/match_shapes.cpp
+  src/refine_siblings.cpp
   src/compatible_skeletons.cpp
 )
 # simplify_skeleton is written in parallel; picked up once present.

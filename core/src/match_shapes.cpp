@@ -56,6 +56,11 @@ MatchResult match_feature_graphs(const FeatureGraph& P, const FeatureGraph& Q,
   result.search_seconds = result.search.seconds;
   result.electors_voting = select_by_votes(P, Q, result.search.votes, options.voting);
   result.voting_seconds = result.electors_voting.seconds;
+  if (options.refine_siblings.enabled) {
+    result.refinement = refine_siblings(P, Q, result.electors_voting.pairs, result.search.votes,
+                                        options.refine_siblings);
+    result.electors_voting.pairs = result.refinement.pairs;
+  }
   if (options.run_best_elector) {
     for (const FeaturePair& pair : result.search.best_elector) {
       result.best_elector.push_back(

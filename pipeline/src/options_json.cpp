@@ -101,9 +101,18 @@ void describe(V& v, AssignmentBaselineOptions& o) {
   v("allow_mixed_pairs", o.allow_mixed_pairs);
 }
 template <class V>
+void describe(V& v, SiblingRefinementOptions& o) {
+  v("enabled", o.enabled);
+  v("use_embedding", o.use_embedding);
+  v("min_improvement", o.min_improvement);
+  v("vote_weight", o.vote_weight);
+  v("max_group_size", o.max_group_size);
+}
+template <class V>
 void describe(V& v, MatchingOptions& o) {
   v.object("search", o.search);
   v.object("voting", o.voting);
+  v.object("refine_siblings", o.refine_siblings);
   v.object("assignment", o.assignment);
   v("run_best_elector", o.run_best_elector);
   v("run_assignment", o.run_assignment);

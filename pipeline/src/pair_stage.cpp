@@ -139,6 +139,12 @@ PairOutcome match_pair(int sequence, const PreparedModel& a, const PreparedModel
     methods[name] = method;
   };
   add_method("electors_voting", match.electors_voting.pairs);
+  if (config.matching.refine_siblings.enabled) {
+    methods["electors_voting"]["refine_siblings"] = {
+        {"groups", match.refinement.groups},
+        {"groups_changed", match.refinement.groups_changed},
+        {"pairs_changed", match.refinement.pairs_changed}};
+  }
   if (config.matching.run_best_elector) add_method("best_elector", match.best_elector);
   if (config.matching.run_assignment) add_method("assignment", match.assignment.pairs);
 

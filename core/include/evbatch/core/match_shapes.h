@@ -7,6 +7,7 @@
 
 #include "evbatch/core/assignment_baseline.h"
 #include "evbatch/core/electors_search.h"
+#include "evbatch/core/refine_siblings.h"
 #include "evbatch/core/voting.h"
 
 namespace evbatch {
@@ -14,6 +15,7 @@ namespace evbatch {
 struct MatchingOptions {
   ElectorsSearchOptions search;
   VotingOptions voting;
+  SiblingRefinementOptions refine_siblings;  // after voting, on the electors-voting answer
   AssignmentBaselineOptions assignment;
   bool run_best_elector = true;  // the elector with the largest summed score (§5)
   bool run_assignment = true;    // Hungarian on descriptor similarity
@@ -24,7 +26,8 @@ struct MatchingOptions {
 
 struct MatchResult {
   ElectorsSearchResult search;        // votes, per-level statistics, caps
-  VotingResult electors_voting;       // the method's answer
+  VotingResult electors_voting;       // the method's answer (after refine_siblings when on)
+  SiblingRefinementResult refinement;  // diagnostics of refine_siblings (pairs: the answer)
   std::vector<MatchedPair> best_elector;  // baseline, votes = s_pq from the same table
   AssignmentBaselineResult assignment;    // baseline
   double search_seconds = 0.0;

@@ -1,0 +1,49 @@
+#pragma once
+// Sibling refinement of a finished correspondence: the paper's §6 names small features such as
+// ears and nose as its typical error, "due to small nearby features having similar skeletal
+// information". Their descriptors (centricity, path lengths, radii) barely differ and T4 fits
+// the whole set, where a swap of two nearby tips changes the fit little. What does differ is
+// the direction in which each tip leaves its junction (a nose points forward, ears up). This
+// pass re-assigns, among the terminals that hang off one matched junction pair, which of them
+// are matched to which, by the agreement of those directions after the rotation that best
+// aligns the whole correspondence. It never changes how many pairs a group has, never uses a
+// pair without votes, and leaves pairs outside such groups alone.
+
+#include <cstdint>
+#include <vector>
+
+#include "evbatch/core/feature_graph.h"
+#include "evbatch/core/voting.h"
+
+namespace evbatch {
+
+struct SiblingRefinementOptions {
+  bool enabled = false;
+  // Which coordinates give the directions and the aligning rotation: true = the MDS
+  // pose-normalised embedding T4 uses (§4.2), false = the original model positions.
+  bool use_embedding = true;
+  // A group is re-assigned only when the summed squared distance of unit directions
+  // (sum ||R d_p - d_q||^2, in [0, 4] per pair) drops by more than this (dimensionless).
+  double min_improvement = 0.0;
+  // Weight of the votes in the group's cost: each pair adds -vote_weight * s_pq / max s in the
+  // group, so directions only break near-ties when this is large (dimensionless; 0 = off).
+  double vote_weight = 0.0;
+  // Largest number of terminals on either side of a group (the search is exhaustive).
+  int max_group_size = 6;
+};
+
+struct SiblingRefinementResult {
+  std::vector<MatchedPair> pairs;  // same order as the input, changed pairs in place
+  int groups = 0;                  // junction pairs with terminals considered
+  int groups_changed = 0;
+  int pairs_changed = 0;
+};
+
+// votes: the |P| x |Q| score table of the search (s_pq), for the "no pair without votes" rule
+// and the reported votes of changed pairs.
+[[nodiscard]] SiblingRefinementResult refine_siblings(const FeatureGraph& P, const FeatureGraph& Q,
+                                                      const std::vector<MatchedPair>& pairs,
+                                                      const std::vector<std::int64_t>& votes,
+                                                      const SiblingRefinementOptions& options = {});
+
+}  // namespace evbatch

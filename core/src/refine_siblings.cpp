@@ -1,0 +1,206 @@
+#include "evbatch/core/refine_siblings.h"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <limits>
+#include <stdexcept>
+
+namespace evbatch {
+namespace {
+
+// The junction nearest to terminal t by skeletal geodesic (ties: the lower index), or -1.
+int nearest_junction(const FeatureGraph& g, int t) {
+  int best = -1;
+  double best_length = std::numeric_limits<double>::infinity();
+  for (int j = 0; j < g.junction_count; ++j) {
+    if (g.path_length(t, j) < best_length) {
+      best_length = g.path_length(t, j);
+      best = j;
+    }
+  }
+  return best;
+}
+
+// The rotation R (det +1) minimising sum ||R (p_i - c_p) - (q_i - c_q)||^2 (Kabsch).
+Eigen::Matrix3d aligning_rotation(const Eigen::Matrix3Xd& xp, const Eigen::Matrix3Xd& xq,
+                                  const std::vector<MatchedPair>& pairs) {
+  Eigen::Vector3d cp = Eigen::Vector3d::Zero(), cq = Eigen::Vector3d::Zero();
+  for (const MatchedPair& m : pairs) {
+    cp += xp.col(m.p);
+    cq += xq.col(m.q);
+  }
+  cp /= static_cast<double>(pairs.size());
+  cq /= static_cast<double>(pairs.size());
+  Eigen::Matrix3d cross = Eigen::Matrix3d::Zero();
+  for (const MatchedPair& m : pairs) cross += (xq.col(m.q) - cq) * (xp.col(m.p) - cp).transpose();
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(cross, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix3d d = Eigen::Matrix3d::Identity();
+  if ((svd.matrixU() * svd.matrixV().transpose()).determinant() < 0.0) d(2, 2) = -1.0;
+  return svd.matrixU() * d * svd.matrixV().transpose();
+}
+
+struct Group {
+  std::vector<int> p_nodes;  // terminals of P free to take part
+  std::vector<int> q_nodes;
+  std::vector<int> slots;    // indices into the pairs list of the group's current pairs
+};
+
+// Exhaustive search for the cheapest injective matching of exactly `count` P nodes.
+class GroupSearch {
+ public:
+  GroupSearch(const Eigen::MatrixXd& cost, const std::vector<std::vector<bool>>& allowed, int count)
+      : cost_(cost), allowed_(allowed), count_(count), used_(cost.cols(), false),
+        current_(cost.rows(), -1) {}
+
+  double run() {
+    visit(0, 0, 0.0);
+    return best_cost_;
+  }
+  const std::vector<int>& best() const { return best_; }
+
+ private:
+  void visit(int row, int matched, double cost) {
+    if (cost >= best_cost_) return;
+    if (matched == count_) {
+      best_cost_ = cost;
+      best_ = current_;
+      return;
+    }
+    if (row == cost_.rows() || cost_.rows() - row < count_ - matched) return;
+    for (int col = 0; col < cost_.cols(); ++col) {
+      if (used_[col] || !allowed_[row][col]) continue;
+      used_[col] = true;
+      current_[row] = col;
+      visit(row + 1, matched + 1, cost + cost_(row, col));
+      current_[row] = -1;
+      used_[col] = false;
+    }
+    visit(row + 1, matched, cost);  // this P node stays unmatched
+  }
+
+  const Eigen::MatrixXd& cost_;
+  const std::vector<std::vector<bool>>& allowed_;
+  int count_;
+  std::vector<bool> used_;
+  std::vector<int> current_;
+  std::vector<int> best_;
+  double best_cost_ = std::numeric_limits<double>::infinity();
+};
+
+}  // namespace
+
+SiblingRefinementResult refine_siblings(const FeatureGraph& P, const FeatureGraph& Q,
+                                        const std::vector<MatchedPair>& pairs,
+                                        const std::vector<std::int64_t>& votes,
+                                        const SiblingRefinementOptions& options) {
+  if (votes.size() != static_cast<std::size_t>(P.size()) * Q.size()) {
+    throw std::invalid_argument("refine_siblings: the vote table must be |P| x |Q|");
+  }
+  if (options.max_group_size < 1) {
+    throw std::invalid_argument("refine_siblings: max_group_size must be >= 1");
+  }
+  SiblingRefinementResult result;
+  result.pairs = pairs;
+  if (!options.enabled || pairs.size() < 3) return result;
+  const Eigen::Matrix3Xd& xp = options.use_embedding ? P.embedded : P.position;
+  const Eigen::Matrix3Xd& xq = options.use_embedding ? Q.embedded : Q.position;
+  const Eigen::Matrix3d rotation = aligning_rotation(xp, xq, pairs);
+
+  std::vector<int> near_p(P.size(), -1), near_q(Q.size(), -1);
+  for (int t = P.junction_count; t < P.size(); ++t) near_p[t] = nearest_junction(P, t);
+  for (int t = Q.junction_count; t < Q.size(); ++t) near_q[t] = nearest_junction(Q, t);
+  std::vector<int> slot_of_p(P.size(), -1), slot_of_q(Q.size(), -1);
+  for (int k = 0; k < static_cast<int>(pairs.size()); ++k) {
+    slot_of_p[pairs[k].p] = k;
+    slot_of_q[pairs[k].q] = k;
+  }
+  const auto votes_of = [&](int p, int q) { return votes[static_cast<std::size_t>(p) * Q.size() + q]; };
+
+  for (const MatchedPair& anchor : pairs) {
+    if (!P.is_junction(anchor.p) || !Q.is_junction(anchor.q)) continue;
+    // The group: terminals hanging off this junction pair that are unmatched or matched
+    // within the group (a tip matched across groups is left alone).
+    Group group;
+    for (int t = P.junction_count; t < P.size(); ++t) {
+      if (near_p[t] != anchor.p) continue;
+      const int slot = slot_of_p[t];
+      if (slot < 0) {
+        group.p_nodes.push_back(t);
+      } else if (near_q[pairs[slot].q] == anchor.q && !Q.is_junction(pairs[slot].q)) {
+        group.p_nodes.push_back(t);
+        group.slots.push_back(slot);
+      }
+    }
+    for (int t = Q.junction_count; t < Q.size(); ++t) {
+      if (near_q[t] != anchor.q) continue;
+      const int slot = slot_of_q[t];
+      if (slot < 0 || (near_p[pairs[slot].p] == anchor.p && !P.is_junction(pairs[slot].p))) {
+        group.q_nodes.push_back(t);
+      }
+    }
+    const int count = static_cast<int>(group.slots.size());
+    if (count == 0 || static_cast<int>(group.p_nodes.size()) > options.max_group_size ||
+        static_cast<int>(group.q_nodes.size()) > options.max_group_size ||
+        (group.p_nodes.size() < 2 && group.q_nodes.size() < 2)) {
+      continue;
+    }
+    ++result.groups;
+    // Unit directions from the junction; cost = ||R d_p - d_q||^2.
+    const int rows = static_cast<int>(group.p_nodes.size());
+    const int cols = static_cast<int>(group.q_nodes.size());
+    Eigen::MatrixXd cost(rows, cols);
+    std::vector<std::vector<bool>> allowed(rows, std::vector<bool>(cols, false));
+    for (int r = 0; r < rows; ++r) {
+      const Eigen::Vector3d dp = xp.col(group.p_nodes[r]) - xp.col(anchor.p);
+      for (int c = 0; c < cols; ++c) {
+        const Eigen::Vector3d dq = xq.col(group.q_nodes[c]) - xq.col(anchor.q);
+        const bool usable = dp.norm() > 0.0 && dq.norm() > 0.0;
+        cost(r, c) = usable ? (rotation * dp.normalized() - dq.normalized()).squaredNorm() : 4.0;
+        allowed[r][c] = votes_of(group.p_nodes[r], group.q_nodes[c]) > 0;
+      }
+    }
+    if (options.vote_weight > 0.0) {
+      std::int64_t most = 1;
+      for (const int p : group.p_nodes)
+        for (const int q : group.q_nodes) most = std::max(most, votes_of(p, q));
+      for (int r = 0; r < rows; ++r)
+        for (int c = 0; c < cols; ++c)
+          cost(r, c) -= options.vote_weight * static_cast<double>(votes_of(group.p_nodes[r], group.q_nodes[c])) /
+                        static_cast<double>(most);
+    }
+    double current_cost = 0.0;
+    std::vector<int> current(rows, -1);
+    for (const int slot : group.slots) {
+      const int r = static_cast<int>(
+          std::find(group.p_nodes.begin(), group.p_nodes.end(), pairs[slot].p) - group.p_nodes.begin());
+      const int c = static_cast<int>(
+          std::find(group.q_nodes.begin(), group.q_nodes.end(), pairs[slot].q) - group.q_nodes.begin());
+      current[r] = c;
+      current_cost += cost(r, c);
+    }
+    GroupSearch search(cost, allowed, count);
+    const double best_cost = search.run();
+    if (!(best_cost < current_cost - options.min_improvement) || search.best() == current) continue;
+    // Write the new pairs into the group's slots, in slot order and P order.
+    std::vector<int> slots = group.slots;
+    std::sort(slots.begin(), slots.end());
+    std::size_t next = 0;
+    int changed = 0;
+    for (int r = 0; r < rows; ++r) {
+      const int c = search.best()[r];
+      if (c < 0) continue;
+      const int p = group.p_nodes[r], q = group.q_nodes[c];
+      if (current[r] == c) {
+        result.pairs[slots[next++]] = pairs[slot_of_p[p]];  // unchanged: kept as given
+      } else {
+        ++changed;
+        result.pairs[slots[next++]] = {p, q, votes_of(p, q)};
+      }
+    }
+    ++result.groups_changed;
+    result.pairs_changed += changed;
+  }
+  return result;
+}
+
+}  // namespace evbatch

@@ -1,0 +1,128 @@
+#include "evbatch/core/refine_siblings.h"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <string>
+
+#include "evbatch/core/feature_graph.h"
+#include "synthetic_skeleton.h"
+
+namespace evbatch {
+namespace {
+
+struct Named {
+  FeatureGraph graph;
+  std::vector<std::string> names;  // by feature index
+  int index(const std::string& name) const {
+    return static_cast<int>(std::find(names.begin(), names.end(), name) - names.begin());
+  }
+};
+
+Named quadruped(const Eigen::Matrix3d& rotation = Eigen::Matrix3d::Identity()) {
+  std::vector<std::string> node_names;
+  const SkeletonGraph s = testing::make_quadruped({}, &node_names);
+  Named out;
+  out.graph = build_feature_graph(testing::transformed(s, rotation, 1.4, Eigen::Vector3d(1, 2, 3)), {}).graph;
+  for (int skeletal : out.graph.skeletal_index) out.names.push_back(node_names[skeletal]);
+  return out;
+}
+
+// The identity correspondence between two copies, every pair with `votes` votes.
+std::vector<MatchedPair> identity(const Named& a, const Named& b) {
+  std::vector<MatchedPair> pairs;
+  for (int p = 0; p < a.graph.size(); ++p) pairs.push_back({p, b.index(a.names[p]), 10});
+  return pairs;
+}
+
+std::vector<std::int64_t> uniform_votes(const Named& a, const Named& b, std::int64_t value) {
+  return std::vector<std::int64_t>(static_cast<std::size_t>(a.graph.size()) * b.graph.size(), value);
+}
+
+void swap_partners(std::vector<MatchedPair>& pairs, int p1, int p2) {
+  auto find = [&](int p) { return std::find_if(pairs.begin(), pairs.end(), [&](const MatchedPair& m) { return m.p == p; }); };
+  std::swap(find(p1)->q, find(p2)->q);
+}
+
+TEST(RefineSiblings, DisabledReturnsTheInput) {
+  const Named a = quadruped(), b = quadruped();
+  std::vector<MatchedPair> pairs = identity(a, b);
+  swap_partners(pairs, a.index("nose"), a.index("left_ear"));
+  const SiblingRefinementResult r = refine_siblings(a.graph, b.graph, pairs, uniform_votes(a, b, 1));
+  ASSERT_EQ(r.pairs.size(), pairs.size());
+  for (std::size_t i = 0; i < pairs.size(); ++i) EXPECT_EQ(r.pairs[i].q, pairs[i].q);
+  EXPECT_EQ(r.groups, 0);
+}
+
+TEST(RefineSiblings, UndoesANoseEarSwapOnARotatedCopy) {
+  const Named a = quadruped();
+  const Named b = quadruped(Eigen::AngleAxisd(1.1, Eigen::Vector3d(0.3, 1, 0.2).normalized()).toRotationMatrix());
+  std::vector<MatchedPair> pairs = identity(a, b);
+  swap_partners(pairs, a.index("nose"), a.index("left_ear"));
+  SiblingRefinementOptions options;
+  options.enabled = true;
+  const SiblingRefinementResult r = refine_siblings(a.graph, b.graph, pairs, uniform_votes(a, b, 3), options);
+  for (const MatchedPair& m : r.pairs) EXPECT_EQ(a.names[m.p], b.names[m.q]) << a.names[m.p];
+  EXPECT_EQ(r.groups_changed, 1);
+  EXPECT_EQ(r.pairs_changed, 2);
+  EXPECT_GE(r.groups, 3);  // head, shoulders, hips
+  // The changed pairs report their own votes.
+  for (const MatchedPair& m : r.pairs) EXPECT_EQ(m.votes, m.p == a.index("nose") || m.p == a.index("left_ear") ? 3 : 10);
+}
+
+TEST(RefineSiblings, UndoesAFootSwapAndKeepsACorrectAnswer) {
+  const Named a = quadruped(), b = quadruped();
+  SiblingRefinementOptions options;
+  options.enabled = true;
+  const std::vector<MatchedPair> correct = identity(a, b);
+  const SiblingRefinementResult kept = refine_siblings(a.graph, b.graph, correct, uniform_votes(a, b, 1), options);
+  EXPECT_EQ(kept.groups_changed, 0);
+  std::vector<MatchedPair> pairs = correct;
+  swap_partners(pairs, a.index("left_hind_foot"), a.index("right_hind_foot"));
+  const SiblingRefinementResult fixed = refine_siblings(a.graph, b.graph, pairs, uniform_votes(a, b, 1), options);
+  for (const MatchedPair& m : fixed.pairs) EXPECT_EQ(a.names[m.p], b.names[m.q]) << a.names[m.p];
+}
+
+TEST(RefineSiblings, NeverIntroducesAPairWithoutVotes) {
+  const Named a = quadruped(), b = quadruped();
+  std::vector<MatchedPair> pairs = identity(a, b);
+  swap_partners(pairs, a.index("nose"), a.index("left_ear"));
+  std::vector<std::int64_t> votes = uniform_votes(a, b, 2);
+  votes[static_cast<std::size_t>(a.index("nose")) * b.graph.size() + b.index("nose")] = 0;
+  SiblingRefinementOptions options;
+  options.enabled = true;
+  const SiblingRefinementResult r = refine_siblings(a.graph, b.graph, pairs, votes, options);
+  for (const MatchedPair& m : r.pairs) {
+    EXPECT_GT(votes[static_cast<std::size_t>(m.p) * b.graph.size() + m.q], 0);
+  }
+}
+
+TEST(RefineSiblings, VoteWeightKeepsAClearVoteWinner) {
+  // Strong votes for the swapped answer outweigh the directions when vote_weight is large.
+  const Named a = quadruped(), b = quadruped();
+  std::vector<MatchedPair> pairs = identity(a, b);
+  const int nose = a.index("nose"), ear = a.index("left_ear");
+  swap_partners(pairs, nose, ear);
+  std::vector<std::int64_t> votes = uniform_votes(a, b, 1);
+  votes[static_cast<std::size_t>(nose) * b.graph.size() + b.index("left_ear")] = 100;
+  votes[static_cast<std::size_t>(ear) * b.graph.size() + b.index("nose")] = 100;
+  SiblingRefinementOptions options;
+  options.enabled = true;
+  options.vote_weight = 10.0;
+  const SiblingRefinementResult r = refine_siblings(a.graph, b.graph, pairs, votes, options);
+  EXPECT_EQ(r.groups_changed, 0);
+  options.vote_weight = 0.0;
+  EXPECT_EQ(refine_siblings(a.graph, b.graph, pairs, votes, options).groups_changed, 1);
+}
+
+TEST(RefineSiblings, RejectsAMisshapenVoteTable) {
+  const Named a = quadruped(), b = quadruped();
+  SiblingRefinementOptions options;
+  options.enabled = true;
+  EXPECT_THROW((void)refine_siblings(a.graph, b.graph, identity(a, b), {1, 2, 3}, options),
+               std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace evbatch
