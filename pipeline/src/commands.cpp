@@ -5,12 +5,15 @@
 #include <cstring>
 #include <filesystem>
 #include <iostream>
+#include <memory>
 
 #include "evbatch/core/match_shapes.h"
 #include "evbatch/core/simplify_skeleton.h"
 #include "evbatch/pipeline/batch_run.h"
 #include "evbatch/pipeline/extract_worker.h"
 #include "evbatch/pipeline/file_util.h"
+#include "evbatch/pipeline/model_stage.h"
+#include "evbatch/pipeline/skeleton_cache.h"
 #include "evbatch/pipeline/shard_plan.h"
 #include "evbatch/pipeline/skeleton_io.h"
 #include "evbatch/pipeline/tag_command.h"
@@ -25,37 +28,38 @@ using nlohmann::json;
 
 namespace {
 
-// Stage options for the direct subcommands: defaults, or a config file's skeleton/matching.
-struct DirectOptions {
-  SkeletonStageOptions skeleton;
-  MatchingOptions matching;
+// The direct subcommands (skeleton, match) prepare meshes exactly as a run does
+// (model_stage: child-process extraction, simplification, features), with the skeleton cache of
+// --cache, else of --config's cache_dir, else none. Options: defaults or the config's.
+struct DirectContext {
+  RunConfig config;
+  std::unique_ptr<SkeletonCache> cache;
+  std::string scratch;
 };
 
-DirectOptions direct_options(const std::string& config_path) {
-  DirectOptions options;
-  if (!config_path.empty()) {
-    const RunConfig config = load_config(config_path);
-    options.skeleton = config.skeleton;
-    options.matching = config.matching;
+DirectContext direct_context(const std::string& config_path, const std::string& cache_dir) {
+  DirectContext context;
+  if (!config_path.empty()) context.config = load_config(config_path);
+  std::string dir = cache_dir.empty() && !config_path.empty() ? context.config.cache_dir : cache_dir;
+  if (!dir.empty()) {
+    dir = fs::absolute(dir).lexically_normal().string();
+    context.cache = std::make_unique<SkeletonCache>(dir);
+    context.scratch = (fs::path(dir) / "tmp").string();
+  } else {
+    context.scratch = (fs::temp_directory_path() / "evbatch-scratch").string();
   }
-  return options;
+  return context;
 }
 
-struct DirectModel {
-  SimplifySkeletonResult simplified;
-  FeatureGraph features;
-};
-
-DirectModel prepare_direct(const std::string& mesh_path, const SkeletonStageOptions& options,
-                           const std::string& executable) {
-  const std::string scratch = (fs::temp_directory_path() / "evbatch-scratch").string();
-  const ChildExtraction child = extract_in_child_process(
-      executable, mesh_path, options.extraction, options.extraction_timeout_seconds, scratch);
-  if (!child.ok) throw std::runtime_error(mesh_path + ": " + child.error);
-  const json payload = json::parse(child.payload);
-  DirectModel model;
-  model.simplified = simplify_skeleton(skeleton_from_json(payload.at("skeleton"), mesh_path), options.simplify);
-  model.features = build_feature_graph(model.simplified.skeleton, options.features).graph;
+PreparedModel prepare_direct(const std::string& mesh_path, const DirectContext& direct,
+                             const std::string& executable) {
+  ModelSpec spec;
+  spec.id = fs::path(mesh_path).stem().string();
+  spec.mesh = fs::absolute(mesh_path).lexically_normal().string();
+  const ModelStageContext context{&direct.config, direct.cache.get(), executable, direct.scratch};
+  PreparedModel model = prepare_model(spec, context);
+  if (!model.ok) throw std::runtime_error(model.error);
+  if (!model.cache_problem.empty()) std::fprintf(stderr, "warning: %s (recomputed)\n", model.cache_problem.c_str());
   return model;
 }
 
@@ -96,6 +100,9 @@ int run_command_line(int argc, char** argv) {
   skeleton_cmd->add_option("--json", skeleton_json, "write skeleton and feature graph as JSON");
   skeleton_cmd->add_option("--obj", skeleton_obj, "write OBJ polylines (MeshLab, Blender)");
   skeleton_cmd->add_option("--config", skeleton_config, "take skeleton options from a run config");
+  std::string skeleton_cache;
+  skeleton_cmd->add_option("--cache", skeleton_cache,
+                           "skeleton cache folder (default: the config's cache_dir; none without --config)");
 
   CLI::App* match_cmd = app.add_subcommand("match", "match two meshes directly and print the correspondence");
   std::string mesh_a, mesh_b, match_config, match_out;
@@ -103,6 +110,9 @@ int run_command_line(int argc, char** argv) {
   match_cmd->add_option("mesh_b", mesh_b, "second mesh")->required()->check(CLI::ExistingFile);
   match_cmd->add_option("--config", match_config, "take skeleton and matching options from a run config");
   match_cmd->add_option("--out", match_out, "also write the result as JSON");
+  std::string match_cache;
+  match_cmd->add_option("--cache", match_cache,
+                        "skeleton cache folder (default: the config's cache_dir; none without --config)");
   std::vector<std::string> required_pairs;
   match_cmd->add_option("--require", required_pairs,
                         "feature pair P:Q (feature indices) that every elector must contain (§6)");
@@ -119,8 +129,8 @@ int run_command_line(int argc, char** argv) {
     const std::string executable = current_executable();
     if (tag_commands->selected()) return run_tag_commands(*tag_commands, executable);
     if (*skeleton_cmd) {
-      const DirectOptions options = direct_options(skeleton_config);
-      const DirectModel model = prepare_direct(skeleton_mesh, options.skeleton, executable);
+      const DirectContext direct = direct_context(skeleton_config, skeleton_cache);
+      const PreparedModel model = prepare_direct(skeleton_mesh, direct, executable);
       const FeatureNodes nodes = model.features.feature_nodes();
       const json out = {{"skeleton", skeleton_to_json(model.simplified.skeleton)},
                         {"features", feature_graph_to_json(model.simplified.skeleton, nodes)}};
@@ -132,19 +142,20 @@ int run_command_line(int argc, char** argv) {
       return 0;
     }
     if (*match_cmd) {
-      DirectOptions options = direct_options(match_config);
+      DirectContext direct = direct_context(match_config, match_cache);
+      MatchingOptions& matching = direct.config.matching;
       for (const std::string& text : required_pairs) {
         const auto colon = text.find(':');
         if (colon == std::string::npos) {
           std::fprintf(stderr, "error: --require expects P:Q, got '%s'\n", text.c_str());
           return 2;
         }
-        options.matching.search.required_pairs.push_back(
+        matching.search.required_pairs.push_back(
             {std::stoi(text.substr(0, colon)), std::stoi(text.substr(colon + 1))});
       }
-      const DirectModel a = prepare_direct(mesh_a, options.skeleton, executable);
-      const DirectModel b = prepare_direct(mesh_b, options.skeleton, executable);
-      const MatchResult r = match_feature_graphs(a.features, b.features, options.matching);
+      const PreparedModel a = prepare_direct(mesh_a, direct, executable);
+      const PreparedModel b = prepare_direct(mesh_b, direct, executable);
+      const MatchResult r = match_feature_graphs(a.features, b.features, matching);
       json pairs = json::array();
       for (const MatchedPair& m : r.electors_voting.pairs) {
         pairs.push_back({{"p", m.p}, {"q", m.q}, {"votes", m.votes},

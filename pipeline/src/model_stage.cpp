@@ -81,7 +81,8 @@ PreparedModel prepare_model(const ModelSpec& spec, const ModelStageContext& cont
 
   // Skeleton: cache, else a fresh child process; a corrupt entry is reported and recomputed.
   bool have_payload = false;
-  const SkeletonCache::LoadResult cached = context.cache->load(model.cache_key);
+  const SkeletonCache::LoadResult cached =
+      context.cache != nullptr ? context.cache->load(model.cache_key) : SkeletonCache::LoadResult{};
   if (cached.status == SkeletonCache::LoadResult::kHit) {
     try {
       take_payload(model, cached.payload, context.cache->entry_path(model.cache_key));
@@ -104,7 +105,7 @@ PreparedModel prepare_model(const ModelSpec& spec, const ModelStageContext& cont
     } catch (const std::exception& e) {
       return fail(std::move(model), "skeleton", e.what());
     }
-    context.cache->store(model.cache_key, child.payload);
+    if (context.cache != nullptr) context.cache->store(model.cache_key, child.payload);
   }
 
   const auto start = std::chrono::steady_clock::now();

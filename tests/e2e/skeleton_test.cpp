@@ -54,5 +54,47 @@ TEST(E2eSkeleton, RepeatedExtractionIsByteIdentical) {
   EXPECT_TRUE(read_bytes(dir / "out" / "skeletons" / "cow.obj") == first.second);
 }
 
+// Cache entries (regular files outside the cache's tmp/ folder).
+int cache_entries(const fs::path& cache) {
+  int count = 0;
+  if (!fs::exists(cache)) return 0;
+  for (const auto& entry : fs::recursive_directory_iterator(cache)) {
+    const bool in_tmp = entry.path().lexically_relative(cache).begin()->string() == "tmp";
+    if (entry.is_regular_file() && !in_tmp) ++count;
+  }
+  return count;
+}
+
+TEST(E2eSkeleton, DirectCommandsShareTheSkeletonCache) {
+  const std::optional<fs::path> meshes = zoo_meshes_dir();
+  if (!meshes) GTEST_SKIP() << "zoo meshes absent: run scripts/fetch-zoo-meshes.sh data/zoo";
+  TempDir dir("skeleton_cache");
+  const fs::path cow = *meshes / "cow.off", elephant = *meshes / "elephant.off";
+  const fs::path cache = dir / "cache";
+  const ProcessResult first = run_evbatch(
+      {"skeleton", cow.string(), "--cache", cache.string(), "--json", (dir / "a.json").string()},
+      dir / "logs");
+  ASSERT_EQ(first.exit_code, 0) << first.err;
+  EXPECT_EQ(cache_entries(cache), 1);
+  const ProcessResult match =
+      run_evbatch({"match", cow.string(), elephant.string(), "--cache", cache.string(), "--out",
+                   (dir / "match.json").string()},
+                  dir / "logs");
+  ASSERT_EQ(match.exit_code, 0) << match.err;
+  EXPECT_EQ(cache_entries(cache), 2);  // the cow came from the cache, the elephant was added
+  EXPECT_TRUE(read_json(dir / "match.json").at("pairs").is_array());
+  const ProcessResult again = run_evbatch(
+      {"skeleton", cow.string(), "--cache", cache.string(), "--json", (dir / "b.json").string()},
+      dir / "logs");
+  ASSERT_EQ(again.exit_code, 0) << again.err;
+  EXPECT_EQ(cache_entries(cache), 2);
+  EXPECT_TRUE(read_bytes(dir / "a.json") == read_bytes(dir / "b.json"));
+  // Without --cache and --config nothing is cached, and the skeleton is the same.
+  const ProcessResult uncached =
+      run_evbatch({"skeleton", cow.string(), "--json", (dir / "c.json").string()}, dir / "logs");
+  ASSERT_EQ(uncached.exit_code, 0) << uncached.err;
+  EXPECT_TRUE(read_bytes(dir / "a.json") == read_bytes(dir / "c.json"));
+}
+
 }  // namespace
 }  // namespace evbatch::e2e

@@ -36,7 +36,7 @@ struct PreparedModel {
 
 struct ModelStageContext {
   const RunConfig* config = nullptr;
-  const SkeletonCache* cache = nullptr;
+  const SkeletonCache* cache = nullptr;  // nullptr: always extract, store nothing
   std::string executable;   // for the extraction child process
   std::string scratch_dir;  // where children write their results
 };
