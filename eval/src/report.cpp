@@ -930,7 +930,9 @@ ReportResult write_html_report(const std::string& output_dir,
   }
   ReportResult result;
   const fs::path root(output_dir);
-  const fs::path summary_path = root / "summary.json", models_path = root / "models.json";
+  const fs::path summary_path =
+      options.summary_file.empty() ? root / "summary.json" : fs::path(options.summary_file);
+  const fs::path models_path = root / "models.json";
   const json summary = parse_file(summary_path);
   const json models_json = parse_file(models_path);
   if (!models_json.is_array())

@@ -417,13 +417,17 @@ RunReport write_run_outputs(const RunConfig& config, const std::string& output_d
                         {"matching", options_to_json(config.matching)},
                         {"eval", options_to_json(config.eval)},
                         {"report", options_to_json(config.report)}};
-  write_file_atomic(summary_path.string(), summary.dump(2) + "\n");
+  // Staged: the report reads it, and summary.json appears (atomically) only after the report,
+  // so a run killed while writing the report does not look complete.
+  const fs::path staged_summary = out_dir / "summary.json.staged";
+  write_file_atomic(staged_summary.string(), summary.dump(2) + "\n");
 
   // The HTML report reads the files written above; a report problem does not fail the run.
   std::map<std::string, std::string> mesh_paths;
   for (const ModelSpec& m : config.models) mesh_paths[m.id] = m.mesh;
   eval::ReportOptions report_options;
   report_options.write_pair_pages = config.report.pair_pages;
+  report_options.summary_file = staged_summary.string();
   try {
     if (config.report.enabled) {
       const eval::ReportResult html = eval::write_html_report(
@@ -438,6 +442,7 @@ RunReport write_run_outputs(const RunConfig& config, const std::string& output_d
   } catch (const std::exception& e) {
     progress.error(std::string("report: ") + e.what());
   }
+  fs::rename(staged_summary, summary_path);
 
   auto show = [](std::optional<double> v) {
     char buffer[32];
@@ -479,7 +484,7 @@ RunReport run_batch(const RunConfig& config, const RunOptions& options) {
   // A previous summary (or shard manifest) must not make a partial run look complete.
   prepare_output_dir(out_dir, options.resume,
                      sharded ? std::vector<std::string>{"shard.json", "models.json"}
-                             : std::vector<std::string>{"summary.json"});
+                             : std::vector<std::string>{"summary.json", "summary.json.staged"});
   progress.log("evbatch: " + config.name +
                (sharded ? " shard " + std::to_string(options.shard) + "/" +
                               std::to_string(options.shard_count)

@@ -189,6 +189,7 @@ RunReport run_merge(const RunConfig& config, const MergeOptions& options) {
   // The outputs: pair files as the shards wrote them, then what a single run writes.
   fs::create_directories(out_dir);
   fs::remove(out_dir / "summary.json");
+  fs::remove(out_dir / "summary.json.staged");
   for (const char* sub : {"pairs", "tables", "skeletons"}) fs::remove_all(out_dir / sub);
   fs::create_directories(out_dir / "pairs");
   PairTotals totals;

@@ -38,6 +38,8 @@ json run_ok(const std::vector<std::string>& args, const fs::path& scratch, const
     ADD_FAILURE() << "no summary.json in " << out_dir << "; stderr:\n" << r.err;
     return json::object();
   }
+  // summary.json is renamed into place after the report: no staged copy is left behind.
+  EXPECT_FALSE(fs::exists(out_dir / "summary.json.staged"));
   return read_json(out_dir / "summary.json");
 }
 

@@ -266,6 +266,25 @@ TEST_F(ReportTest, MissingSummaryThrowsNamingTheFile) {
   }
 }
 
+TEST_F(ReportTest, ReadsAStagedSummaryWhenToldTo) {
+  // The pipeline writes summary.json only after the report, from a staged copy.
+  const fs::path dir = copy_fixture("staged");
+  const fs::path staged = dir / "summary.json.staged";
+  fs::rename(dir / "summary.json", staged);
+  ReportOptions options;
+  options.summary_file = staged.string();
+  const ReportResult r = write_html_report(dir.string(), boxes(), options);
+  EXPECT_GT(r.pairs, 0);
+  EXPECT_FALSE(fs::exists(dir / "summary.json"));
+  const std::string index = read_text(dir / "report" / "index.html");
+  const json summary = read_json(staged);
+  for (const auto& [method, value] : summary.at("methods").items()) {
+    std::string title = method;
+    std::replace(title.begin(), title.end(), '_', ' ');
+    EXPECT_NE(index.find("<td class=\"l\">" + title + "</td>"), std::string::npos) << method;
+  }
+}
+
 TEST_F(ReportTest, MalformedPairFileThrowsNamingTheFile) {
   const fs::path dir = copy_fixture("badpair");
   std::ofstream(dir / "pairs" / "bull__cow.json") << "{\"format\": ";

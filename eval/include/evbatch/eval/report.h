@@ -37,6 +37,9 @@ struct ReportOptions {
   int heatmap_overview_cells = 100;
   // Write report/pairs/<A>__<B>.html for every pair file (off: index pages only).
   bool write_pair_pages = true;
+  // The run summary to read; empty = <output_dir>/summary.json. The pipeline points this at a
+  // staged copy so that summary.json itself appears only after the report is complete.
+  std::string summary_file;
   // Vote matrices larger than this many cells are drawn without per-cell tooltips.
   int vote_tooltip_cells = 2500;
 };
