@@ -49,7 +49,9 @@ TEST(RefineSiblings, DisabledReturnsTheInput) {
   const Named a = quadruped(), b = quadruped();
   std::vector<MatchedPair> pairs = identity(a, b);
   swap_partners(pairs, a.index("nose"), a.index("left_ear"));
-  const SiblingRefinementResult r = refine_siblings(a.graph, b.graph, pairs, uniform_votes(a, b, 1));
+  SiblingRefinementOptions off;
+  off.enabled = false;
+  const SiblingRefinementResult r = refine_siblings(a.graph, b.graph, pairs, uniform_votes(a, b, 1), off);
   ASSERT_EQ(r.pairs.size(), pairs.size());
   for (std::size_t i = 0; i < pairs.size(); ++i) EXPECT_EQ(r.pairs[i].q, pairs[i].q);
   EXPECT_EQ(r.groups, 0);

@@ -18,7 +18,8 @@
 namespace evbatch {
 
 struct SiblingRefinementOptions {
-  bool enabled = false;
+  // On by default (measured: docs/ablation_smal_r.md, ablation_zoo.md); false is the paper.
+  bool enabled = true;
   // Which coordinates give the directions and the aligning rotation: true = the MDS
   // pose-normalised embedding T4 uses (§4.2), false = the original model positions.
   bool use_embedding = true;
@@ -26,8 +27,9 @@ struct SiblingRefinementOptions {
   // (sum ||R d_p - d_q||^2, in [0, 4] per pair) drops by more than this (dimensionless).
   double min_improvement = 0.0;
   // Weight of the votes in the group's cost: each pair adds -vote_weight * s_pq / max s in the
-  // group, so directions only break near-ties when this is large (dimensionless; 0 = off).
-  double vote_weight = 0.0;
+  // group, so directions only overturn near-ties when this is large (dimensionless; 0 = the
+  // directions alone). 4: of 1, 2, 4 the one that helps every SMAL family and both halves.
+  double vote_weight = 4.0;
   // Largest number of terminals on either side of a group (the search is exhaustive).
   int max_group_size = 6;
 };
