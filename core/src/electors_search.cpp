@@ -142,7 +142,8 @@ class DepthFirstSearch {
     int depth = 0;
     for (const FeaturePair& required : options_.required_pairs) {
       if (depth >= max_depth_) break;
-      push(depth, required, order_.rank[required.p * order_.q_count + required.q]);
+      push(depth, required, order_.rank[required.p * order_.q_count + required.q],
+           /*restart_ranks=*/true);
       ++depth;
       record_accepted(depth);
       if (stop_) break;
@@ -155,7 +156,9 @@ class DepthFirstSearch {
   }
 
   // Places `pair` at path position `depth` and derives the child's state at depth + 1.
-  void push(int depth, FeaturePair pair, int rank) {
+  // restart_ranks: a required pair, after which the search starts again at rank 0, so its T3
+  // row must cover every rank, not only those after its own.
+  void push(int depth, FeaturePair pair, int rank, bool restart_ranks = false) {
     path_[depth] = pair;
     const Word* parent_available = available_.row(depth);
     const Word* parent_ok = path_ok_.row(depth);
@@ -182,7 +185,7 @@ class DepthFirstSearch {
         }
       }
     }
-    update_topology(depth, pair, rank);
+    update_topology(depth, pair, restart_ranks ? -1 : rank);
     moments_valid_ = std::min(moments_valid_, depth);  // path_[depth] changed
     const bool correct =
         correct_ != nullptr && (*correct_)[static_cast<std::size_t>(pair.p) * Q_.size() + pair.q];
@@ -227,7 +230,7 @@ class DepthFirstSearch {
     Word* ok = topology_ok_.row(child_row);
     std::fill(ok, ok + words_, ~Word{0});
     if (!options_.enable_t3) return;
-    // Only ranks after `rank` can still be added below this node (required pairs: all).
+    // Only ranks after `rank` can still be added below this node (rank -1: all of them).
     for (int s = std::max(0, rank + 1); s < order_.size(); ++s) {
       const FeaturePair b = order_.pair[s];
       const int i = child_p[b.p].set_index;

@@ -57,9 +57,12 @@ MatchResult match_feature_graphs(const FeatureGraph& P, const FeatureGraph& Q,
   result.electors_voting = select_by_votes(P, Q, result.search.votes, options.voting);
   result.voting_seconds = result.electors_voting.seconds;
   if (options.refine_siblings.enabled) {
+    const auto start = std::chrono::steady_clock::now();
     result.refinement = refine_siblings(P, Q, result.electors_voting.pairs, result.search.votes,
                                         options.refine_siblings);
     result.electors_voting.pairs = result.refinement.pairs;
+    result.voting_seconds +=
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   }
   if (options.run_best_elector) {
     for (const FeaturePair& pair : result.search.best_elector) {

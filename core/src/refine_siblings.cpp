@@ -45,7 +45,8 @@ struct Group {
   std::vector<int> slots;    // indices into the pairs list of the group's current pairs
 };
 
-// Exhaustive search for the cheapest injective matching of exactly `count` P nodes.
+// Exhaustive search for the cheapest injective matching of exactly `count` P nodes; costs must
+// be non-negative (partial sums then never decrease, so a partial sum above the best prunes).
 class GroupSearch {
  public:
   GroupSearch(const Eigen::MatrixXd& cost, const std::vector<std::vector<bool>>& allowed, int count)
@@ -168,7 +169,10 @@ SiblingRefinementResult refine_siblings(const FeatureGraph& P, const FeatureGrap
           cost(r, c) -= options.vote_weight * static_cast<double>(votes_of(group.p_nodes[r], group.q_nodes[c])) /
                         static_cast<double>(most);
     }
-    double current_cost = 0.0;
+    // Every candidate matching has exactly `count` pairs, so shifting all entries by the same
+    // amount keeps the optimum; non-negative entries make the search's pruning valid (the vote
+    // term makes entries negative).
+    cost.array() -= cost.minCoeff();
     std::vector<int> current(rows, -1);
     for (const int slot : group.slots) {
       const int r = static_cast<int>(
@@ -176,7 +180,10 @@ SiblingRefinementResult refine_siblings(const FeatureGraph& P, const FeatureGrap
       const int c = static_cast<int>(
           std::find(group.q_nodes.begin(), group.q_nodes.end(), pairs[slot].q) - group.q_nodes.begin());
       current[r] = c;
-      current_cost += cost(r, c);
+    }
+    double current_cost = 0.0;  // summed in row order, as the search sums
+    for (int r = 0; r < rows; ++r) {
+      if (current[r] >= 0) current_cost += cost(r, current[r]);
     }
     GroupSearch search(cost, allowed, count);
     const double best_cost = search.run();

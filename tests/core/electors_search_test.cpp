@@ -143,7 +143,7 @@ TEST(ElectorsSearch, DepthFirstEqualsBreadthFirstOnManyConfigurations) {
   const std::vector<std::uint8_t> mask = name_mask(a, b);
   const FeatureGraph t1 = build_feature_graph(testing::make_random_tree(4, 11)).graph;
   const FeatureGraph t2 = build_feature_graph(testing::make_random_tree(5, 12, 1)).graph;
-  std::vector<ElectorsSearchOptions> configurations(9);
+  std::vector<ElectorsSearchOptions> configurations(11);
   configurations[7].t4_all_pairs = true;
   configurations[8].vote_level_power = 2;
   configurations[1].enable_t3 = false;
@@ -152,6 +152,10 @@ TEST(ElectorsSearch, DepthFirstEqualsBreadthFirstOnManyConfigurations) {
   configurations[4].epsilon_c = 0.9;
   configurations[4].epsilon_rd = 2.0;
   configurations[5].required_pairs = {{0, 0}, {3, 3}};
+  // Two junction pairs required, the later one ranked higher or lower: the search restarts at
+  // rank 0 after them, so T3 must hold for candidates ranked below the required pairs too.
+  configurations[9].required_pairs = {{0, 0}, {2, 2}};
+  configurations[10].required_pairs = {{2, 1}, {0, 0}};
   configurations[6].enable_t2 = false;
   configurations[6].max_level = 6;
   for (std::size_t c = 0; c < configurations.size(); ++c) {
@@ -161,6 +165,24 @@ TEST(ElectorsSearch, DepthFirstEqualsBreadthFirstOnManyConfigurations) {
     expect_same_search(search_electors(t1, t2, configurations[c]),
                        search_electors_breadth_first(t1, t2, configurations[c]));
   }
+}
+
+TEST(ElectorsSearch, DepthFirstEqualsBreadthFirstWithRequiredJunctionPairs) {
+  // After the required pairs the search starts again at rank 0, so candidates ranked below the
+  // last required junction pair must still meet T3 against every required junction.
+  int t3_rejections = 0;
+  for (std::uint32_t seed = 1; seed <= 12; ++seed) {
+    const FeatureGraph t1 = build_feature_graph(testing::make_random_tree(5, seed)).graph;
+    const FeatureGraph t2 = build_feature_graph(testing::make_random_tree(5, seed + 100)).graph;
+    ElectorsSearchOptions options;
+    options.epsilon_c = 0.9;  // let more candidates reach T3
+    options.required_pairs = {{0, 1}, {t1.junction_count - 1, t2.junction_count - 1}};
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    const ElectorsSearchResult dfs = search_electors(t1, t2, options);
+    expect_same_search(dfs, search_electors_breadth_first(t1, t2, options));
+    for (const LevelStatistics& level : dfs.levels) t3_rejections += static_cast<int>(level.rejected_t3);
+  }
+  EXPECT_GT(t3_rejections, 0);  // the cases exercise T3
 }
 
 TEST(ElectorsSearch, CorrectShareGrowsWithLevelOnTheBentCopy) {

@@ -23,8 +23,8 @@ struct SiblingRefinementOptions {
   // Which coordinates give the directions and the aligning rotation: true = the MDS
   // pose-normalised embedding T4 uses (§4.2), false = the original model positions.
   bool use_embedding = true;
-  // A group is re-assigned only when the summed squared distance of unit directions
-  // (sum ||R d_p - d_q||^2, in [0, 4] per pair) drops by more than this (dimensionless).
+  // A group is re-assigned only when its cost (sum over its pairs of ||R d_p - d_q||^2 for the
+  // unit directions d, in [0, 4] per pair, minus the vote term below) drops by more than this.
   double min_improvement = 0.0;
   // Weight of the votes in the group's cost: each pair adds -vote_weight * s_pq / max s in the
   // group, so directions only overturn near-ties when this is large (dimensionless; 0 = the
@@ -35,7 +35,9 @@ struct SiblingRefinementOptions {
 };
 
 struct SiblingRefinementResult {
-  std::vector<MatchedPair> pairs;  // same order as the input, changed pairs in place
+  // The input's pairs; a re-assigned group's pairs are written back into that group's positions
+  // in the list, in P order (pairs it did not change keep their entries).
+  std::vector<MatchedPair> pairs;
   int groups = 0;                  // junction pairs with terminals considered
   int groups_changed = 0;
   int pairs_changed = 0;
