@@ -37,10 +37,12 @@ struct DirectContext {
   std::string scratch;
 };
 
-DirectContext direct_context(const std::string& config_path, const std::string& cache_dir) {
+DirectContext direct_context(const std::string& config_path, const std::string& cache_dir,
+                             bool no_cache) {
   DirectContext context;
   if (!config_path.empty()) context.config = load_config(config_path);
   std::string dir = cache_dir.empty() && !config_path.empty() ? context.config.cache_dir : cache_dir;
+  if (no_cache) dir.clear();
   if (!dir.empty()) {
     dir = fs::absolute(dir).lexically_normal().string();
     context.cache = std::make_unique<SkeletonCache>(dir);
@@ -101,8 +103,10 @@ int run_command_line(int argc, char** argv) {
   skeleton_cmd->add_option("--obj", skeleton_obj, "write OBJ polylines (MeshLab, Blender)");
   skeleton_cmd->add_option("--config", skeleton_config, "take skeleton options from a run config");
   std::string skeleton_cache;
+  bool skeleton_no_cache = false;
   skeleton_cmd->add_option("--cache", skeleton_cache,
                            "skeleton cache folder (default: the config's cache_dir; none without --config)");
+  skeleton_cmd->add_flag("--no-cache", skeleton_no_cache, "neither read nor write a skeleton cache");
 
   CLI::App* match_cmd = app.add_subcommand("match", "match two meshes directly and print the correspondence");
   std::string mesh_a, mesh_b, match_config, match_out;
@@ -111,8 +115,10 @@ int run_command_line(int argc, char** argv) {
   match_cmd->add_option("--config", match_config, "take skeleton and matching options from a run config");
   match_cmd->add_option("--out", match_out, "also write the result as JSON");
   std::string match_cache;
+  bool match_no_cache = false;
   match_cmd->add_option("--cache", match_cache,
                         "skeleton cache folder (default: the config's cache_dir; none without --config)");
+  match_cmd->add_flag("--no-cache", match_no_cache, "neither read nor write a skeleton cache");
   std::vector<std::string> required_pairs;
   match_cmd->add_option("--require", required_pairs,
                         "feature pair P:Q (feature indices) that every elector must contain (§6)");
@@ -129,7 +135,7 @@ int run_command_line(int argc, char** argv) {
     const std::string executable = current_executable();
     if (tag_commands->selected()) return run_tag_commands(*tag_commands, executable);
     if (*skeleton_cmd) {
-      const DirectContext direct = direct_context(skeleton_config, skeleton_cache);
+      const DirectContext direct = direct_context(skeleton_config, skeleton_cache, skeleton_no_cache);
       const PreparedModel model = prepare_direct(skeleton_mesh, direct, executable);
       const FeatureNodes nodes = model.features.feature_nodes();
       const json out = {{"skeleton", skeleton_to_json(model.simplified.skeleton)},
@@ -142,7 +148,7 @@ int run_command_line(int argc, char** argv) {
       return 0;
     }
     if (*match_cmd) {
-      DirectContext direct = direct_context(match_config, match_cache);
+      DirectContext direct = direct_context(match_config, match_cache, match_no_cache);
       MatchingOptions& matching = direct.config.matching;
       for (const std::string& text : required_pairs) {
         const auto colon = text.find(':');

@@ -89,6 +89,17 @@ TEST(E2eSkeleton, DirectCommandsShareTheSkeletonCache) {
   ASSERT_EQ(again.exit_code, 0) << again.err;
   EXPECT_EQ(cache_entries(cache), 2);
   EXPECT_TRUE(read_bytes(dir / "a.json") == read_bytes(dir / "b.json"));
+  // --no-cache neither reads nor writes the cache.
+  const ProcessResult skipped = run_evbatch({"skeleton", cow.string(), "--cache", cache.string(),
+                                             "--no-cache", "--json", (dir / "d.json").string()},
+                                            dir / "logs");
+  ASSERT_EQ(skipped.exit_code, 0) << skipped.err;
+  EXPECT_TRUE(read_bytes(dir / "a.json") == read_bytes(dir / "d.json"));
+  const ProcessResult skipped_new =
+      run_evbatch({"skeleton", (*meshes / "bull.off").string(), "--cache", cache.string(), "--no-cache"},
+                  dir / "logs");
+  ASSERT_EQ(skipped_new.exit_code, 0) << skipped_new.err;
+  EXPECT_EQ(cache_entries(cache), 2);
   // Without --cache and --config nothing is cached, and the skeleton is the same.
   const ProcessResult uncached =
       run_evbatch({"skeleton", cow.string(), "--json", (dir / "c.json").string()}, dir / "logs");

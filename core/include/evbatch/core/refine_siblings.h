@@ -18,8 +18,9 @@
 namespace evbatch {
 
 struct SiblingRefinementOptions {
-  // On by default (measured: docs/ablation_smal_r.md, ablation_zoo.md); false is the paper.
-  bool enabled = true;
+  // Off by default: it helps both SMAL halves, three families and the zoo but costs the cow
+  // family (docs/ablation_smal_r.md, ablation_zoo.md); off is the paper.
+  bool enabled = false;
   // Which coordinates give the directions and the aligning rotation: true = the MDS
   // pose-normalised embedding T4 uses (§4.2), false = the original model positions.
   bool use_embedding = true;
@@ -28,8 +29,8 @@ struct SiblingRefinementOptions {
   double min_improvement = 0.0;
   // Weight of the votes in the group's cost: each pair adds -vote_weight * s_pq / max s in the
   // group, so directions only overturn near-ties when this is large (dimensionless; 0 = the
-  // directions alone). 4: of 1, 2, 4 the one that helps every SMAL family and both halves.
-  double vote_weight = 4.0;
+  // directions alone). 2: the best of 0, 1, 2, 4 on half A of SMAL_r, confirmed on half B.
+  double vote_weight = 2.0;
   // Largest number of terminals on either side of a group (the search is exhaustive).
   int max_group_size = 6;
 };
