@@ -130,6 +130,14 @@ class RotationKernel {
 
   const RotationInvariants<V>& invariants() const { return out_; }
 
+  // det K: with G_p, G_q positive definite, det A_pq = det K / det G_p and det A_qp =
+  // det K / det G_q share its sign, so a reflection is known before either map is formed.
+  V cross_determinant() const {
+    const V* k = cross_;
+    return k[0] * (k[4] * k[8] - k[5] * k[7]) + k[1] * (k[5] * k[6] - k[3] * k[8]) +
+           k[2] * (k[3] * k[7] - k[4] * k[6]);
+  }
+
  private:
   static constexpr int kPacked[3][3] = {{0, 1, 2}, {1, 3, 4}, {2, 4, 5}};
   V cross_[9];
@@ -218,6 +226,9 @@ inline RotationTest test_rotation(const RotationMoments& m, const double* cp, co
     return degenerate_verdict();
   }
   const bool exact = is_exact(epsilon_rd);
+  if (!exact && epsilon_rd < kSqrt3 && kernel.cross_determinant() < 0.0) {
+    return {RotationVerdict::kDistorted, kSqrt3};  // a reflection: sum (sigma + 1)^2 >= 3
+  }
   kernel.forward();
   const DirectionResult f =
       decide_direction(x.forward.tr, x.forward.i2, x.forward.det, epsilon_rd, exact);
@@ -240,15 +251,25 @@ inline void test_rotation_pair(const RotationMoments& m, const double* cp0, cons
   RotationKernel<Double2> kernel(m, cp, cq);
   const RotationInvariants<Double2>& x = kernel.invariants();
   const bool exact = is_exact(epsilon_rd);
-  kernel.forward();
+  const bool reflections_fail = !exact && epsilon_rd < kSqrt3;
+  const Double2 cross_det = kernel.cross_determinant();
   bool open[2] = {false, false};
-  DirectionResult f[2];
   for (int lane = 0; lane < 2; ++lane) {
     if (degenerate_rotation(x.trace_p[lane], x.det_p[lane], x.trace_q[lane], x.det_q[lane],
                             degenerate_tolerance)) {
       out[lane] = degenerate_verdict();
-      continue;
+    } else if (reflections_fail && cross_det[lane] < 0.0) {
+      out[lane] = {RotationVerdict::kDistorted, kSqrt3};  // a reflection, as in test_rotation
+    } else {
+      open[lane] = true;
     }
+  }
+  if (!open[0] && !open[1]) return;
+  kernel.forward();
+  DirectionResult f[2];
+  for (int lane = 0; lane < 2; ++lane) {
+    if (!open[lane]) continue;
+    open[lane] = false;
     f[lane] = decide_direction(x.forward.tr[lane], x.forward.i2[lane], x.forward.det[lane],
                                epsilon_rd, exact);
     if (!f[lane].pass) {
