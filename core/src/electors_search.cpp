@@ -52,6 +52,7 @@ class DepthFirstSearch {
     available_.resize(max_depth_ + 1, words_);
     path_ok_.resize(max_depth_ + 1, words_);
     topology_ok_.resize(max_depth_ + 1, words_);
+    node_bits_.resize(max_depth_ + 1, words_);
     topology_row_.assign(max_depth_ + 1, 0);
     near_p_.assign(static_cast<std::size_t>(max_depth_ + 1) * P.size(), {});
     near_q_.assign(static_cast<std::size_t>(max_depth_ + 1) * Q.size(), {});
@@ -310,14 +311,14 @@ class DepthFirstSearch {
     const bool use_t4 = options_.enable_t4 && level >= options_.t4_from_level;
     const bool vote_mode = mode_ == Mode::kVote;
     LevelStatistics& stats = result_.levels[level - 1];
-    // T4's moments depend on the path only: all its pairs (kept per depth), or the last d
-    // (summed once per node, on the first candidate that reaches T4).
-    const RotationMoments* moments = nullptr;
     const int first_word = first_rank / kWordBits;
     const int end_word = (rank_end + kWordBits - 1) / kWordBits;
+    // 1. The candidates that pass T1-T3 (bit-set ANDs), with Table 1's counts.
+    Word* candidates = node_bits_.row(depth);
+    bool any = false;
     for (int w = first_word; w < end_word; ++w) {
       Word bits = available[w] & range_mask(w, first_rank, rank_end);
-      if (vote_mode) {  // Table 1's counts, word by word (a cap hit below stops them too)
+      if (vote_mode) {
         const std::int64_t all = std::popcount(bits);
         bits &= t1[w];
         const std::int64_t after_t1 = std::popcount(bits);
@@ -333,10 +334,19 @@ class DepthFirstSearch {
         bits &= t1[w] & topology_ok[w];
         if (use_t2) bits &= path_ok[w];
       }
-      if (use_t4 && bits != 0) {
-        if (moments == nullptr) moments = &t4_moments(depth);
-        bits = passing_t4(*moments, w, bits, vote_mode ? &stats : nullptr);
-      }
+      candidates[w] = bits;
+      any = any || bits != 0;
+    }
+    if (!any) return;
+    // 2. T4 on all of them at once (two per vector, across words); the moments depend on the
+    // path only.
+    if (use_t4) {
+      keep_t4_passes(t4_moments(depth), candidates, first_word, end_word,
+                     vote_mode ? &stats : nullptr);
+    }
+    // 3. The children, in rank order.
+    for (int w = first_word; w < end_word; ++w) {
+      Word bits = candidates[w];
       while (bits != 0) {
         const int rank = w * kWordBits + std::countr_zero(bits);
         bits &= bits - 1;
@@ -361,42 +371,50 @@ class DepthFirstSearch {
     return last_pairs;
   }
 
-  // The candidates of word w (`bits`) that pass T4, tested two at a time where the compiler
-  // offers two-lane vectors (bit-identical to one at a time); counts rejections in `stats`.
-  Word passing_t4(const RotationMoments& moments, int w, Word bits, LevelStatistics* stats) const {
-    int ranks[kWordBits];
-    int count = 0;
-    for (Word b = bits; b != 0; b &= b - 1) ranks[count++] = w * kWordBits + std::countr_zero(b);
-    Word passed = 0;
+  // Clears the bits of `candidates` (words [first_word, end_word)) that fail T4, testing two
+  // at a time where the compiler offers two-lane vectors (bit-identical to one at a time);
+  // counts rejections in `stats`.
+  void keep_t4_passes(const RotationMoments& moments, Word* candidates, int first_word,
+                      int end_word, LevelStatistics* stats) const {
     const auto record = [&](int rank, const RotationTest& t4) {
-      if (t4.verdict == RotationVerdict::kPass) {
-        passed |= Word{1} << (rank % kWordBits);
-      } else if (stats != nullptr) {
+      if (t4.verdict == RotationVerdict::kPass) return;
+      candidates[rank / kWordBits] &= ~(Word{1} << (rank % kWordBits));
+      if (stats != nullptr) {
         ++stats->rejected_t4;
         if (t4.verdict == RotationVerdict::kDegenerate) ++stats->t4_degenerate;
       }
     };
-    int i = 0;
+    const auto test_one = [&](int rank) {
+      const FeaturePair a = order_.pair[rank];
+      record(rank, internal::test_rotation(moments, P_.embedded.col(a.p).data(),
+                                           Q_.embedded.col(a.q).data(), options_.epsilon_rd,
+                                           options_.t4_degenerate_tolerance));
+    };
+    int pending = -1;  // a candidate waiting for a partner
+    for (int w = first_word; w < end_word; ++w) {
+      for (Word b = candidates[w]; b != 0; b &= b - 1) {
+        const int rank = w * kWordBits + std::countr_zero(b);
 #if defined(EVBATCH_HAVE_DOUBLE2)
-    for (; i + 1 < count; i += 2) {
-      const FeaturePair a = order_.pair[ranks[i]];
-      const FeaturePair b = order_.pair[ranks[i + 1]];
-      RotationTest t4[2];
-      internal::test_rotation_pair(
-          moments, P_.embedded.col(a.p).data(), Q_.embedded.col(a.q).data(),
-          P_.embedded.col(b.p).data(), Q_.embedded.col(b.q).data(), options_.epsilon_rd,
-          options_.t4_degenerate_tolerance, t4);
-      record(ranks[i], t4[0]);
-      record(ranks[i + 1], t4[1]);
-    }
+        if (pending < 0) {
+          pending = rank;
+          continue;
+        }
+        const FeaturePair a = order_.pair[pending];
+        const FeaturePair c = order_.pair[rank];
+        RotationTest t4[2];
+        internal::test_rotation_pair(
+            moments, P_.embedded.col(a.p).data(), Q_.embedded.col(a.q).data(),
+            P_.embedded.col(c.p).data(), Q_.embedded.col(c.q).data(), options_.epsilon_rd,
+            options_.t4_degenerate_tolerance, t4);
+        record(pending, t4[0]);
+        record(rank, t4[1]);
+        pending = -1;
+#else
+        test_one(rank);
 #endif
-    for (; i < count; ++i) {
-      const FeaturePair a = order_.pair[ranks[i]];
-      record(ranks[i], internal::test_rotation(moments, P_.embedded.col(a.p).data(),
-                                               Q_.embedded.col(a.q).data(), options_.epsilon_rd,
-                                               options_.t4_degenerate_tolerance));
+      }
     }
-    return passed;
+    if (pending >= 0) test_one(pending);
   }
 
   // Moments of path_[0, depth), extended from the deepest valid prefix: only nodes with a
@@ -435,6 +453,7 @@ class DepthFirstSearch {
   BitRows t1_, shares_no_node_, t2_;
   BitRows available_, path_ok_;
   BitRows topology_ok_;              // T3 rows, written only by junction pushes
+  BitRows node_bits_;                // [depth]: the node's candidates, then those passing T4
   std::vector<int> topology_row_;    // [depth]: the row of topology_ok_/near_* in force
   std::vector<NearestJunction> near_p_, near_q_;
   std::vector<FeaturePair> path_;
