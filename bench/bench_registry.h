@@ -18,7 +18,7 @@ struct BenchEnvironment {
 void register_matching_benchmarks(const BenchEnvironment& environment);
 // descriptors/*, feature_graph/*.
 void register_feature_benchmarks(const BenchEnvironment& environment);
-// t4/*: the rotation-distortion test alone, exact and a bounded prototype.
+// t4/*: the rotation-distortion test alone: the search's decision and the exact value.
 void register_t4_benchmarks();
 // extract_skeleton/*.
 void register_extraction_benchmarks(const BenchEnvironment& environment);

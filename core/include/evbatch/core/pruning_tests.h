@@ -1,7 +1,7 @@
 #pragma once
 // The four pruning tests of the electors search (paper §4.2), one function each, evaluated
 // directly from their definitions. The depth-first search precomputes T1 and T2 into bit sets
-// and keeps T3's nearest junctions incrementally; these plain forms are its reference.
+// and keeps T3 as bit sets per junction push; these plain forms are its reference.
 
 #include <Eigen/Core>
 #include <vector>
