@@ -276,7 +276,7 @@ class DepthFirstSearch {
     subtree_weight_[level] = 0;
   }
 
-  inline void check_caps() {
+  void check_caps() {
     if (mode_ == Mode::kBestElector) {
       if (result_.tree_nodes >= first_pass_tree_nodes_) stop_ = true;
       return;

@@ -1,7 +1,6 @@
 #include "evbatch/core/pruning_tests.h"
 
 #include <Eigen/Dense>
-#include <algorithm>
 #include <array>
 #include <cmath>
 #include <limits>
@@ -67,11 +66,10 @@ void RotationMoments::add(const Eigen::Vector3d& p_position, const Eigen::Vector
     mean_p[i] += dp[i] * inverse;
     mean_q[i] += dq[i] * inverse;
   }
-  static constexpr int kRow[6] = {0, 0, 0, 1, 1, 2};
-  static constexpr int kCol[6] = {0, 1, 2, 1, 2, 2};
   for (int k = 0; k < 6; ++k) {
-    scatter_pp[k] += weight * dp[kRow[k]] * dp[kCol[k]];
-    scatter_qq[k] += weight * dq[kRow[k]] * dq[kCol[k]];
+    using internal::kPackedCol, internal::kPackedRow;
+    scatter_pp[k] += weight * dp[kPackedRow[k]] * dp[kPackedCol[k]];
+    scatter_qq[k] += weight * dq[kPackedRow[k]] * dq[kPackedCol[k]];
   }
   for (int r = 0; r < 3; ++r) {
     for (int c = 0; c < 3; ++c) scatter_qp[3 * r + c] += weight * dq[r] * dp[c];

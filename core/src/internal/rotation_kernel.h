@@ -26,6 +26,12 @@ inline V broadcast(double x) {
 
 inline constexpr double kSqrt3 = 1.7320508075688772;
 
+// Packed symmetric 3x3 storage (xx xy xz yy yz zz): row and column of each entry, and the entry
+// of each (row, column).
+inline constexpr int kPackedRow[6] = {0, 0, 0, 1, 1, 2};
+inline constexpr int kPackedCol[6] = {0, 1, 2, 1, 2, 2};
+inline constexpr int kPackedIndex[3][3] = {{0, 1, 2}, {1, 3, 4}, {2, 4, 5}};
+
 // Invariants of a 3x3 map A: tr = ||A||_F^2, i2 = ||cof A||_F^2 (the squared 2x2 minors,
 // = the second invariant of A^T A by Cauchy-Binet), det = det A.
 template <class V>
@@ -71,8 +77,8 @@ inline V symmetric_adjugate(const V g[6], V adj[6]) {
   return g[0] * adj[0] + g[1] * adj[1] + g[2] * adj[2];
 }
 
-// T4's work for one candidate, in two halves: forward() forms G_p, G_q, K and A_pq's
-// invariants; backward() adds A_qp's, needed only where A_pq passed.
+// T4's work for one candidate: the constructor forms G_p, G_q and K; forward() adds A_pq's
+// invariants, backward() A_qp's (needed only where A_pq passed).
 // cp, cq: the candidate's embedded positions (x, y, z), one lane per candidate. With
 // u = c_p - mean_p and v = c_q - mean_q: sum (p_i - c_p)(p_i - c_p)^T = S_pp + n u u^T, and
 // likewise for the q side and the cross term K = sum (q_i - c_q)(p_i - c_p)^T.
@@ -83,12 +89,10 @@ class RotationKernel {
     const double n = m.count;
     const V u[3] = {cp[0] - m.mean_p[0], cp[1] - m.mean_p[1], cp[2] - m.mean_p[2]};
     const V v[3] = {cq[0] - m.mean_q[0], cq[1] - m.mean_q[1], cq[2] - m.mean_q[2]};
-    constexpr int kRow[6] = {0, 0, 0, 1, 1, 2};
-    constexpr int kCol[6] = {0, 1, 2, 1, 2, 2};
     V gram_p[6], gram_q[6];
     for (int k = 0; k < 6; ++k) {
-      gram_p[k] = m.scatter_pp[k] + n * u[kRow[k]] * u[kCol[k]];
-      gram_q[k] = m.scatter_qq[k] + n * v[kRow[k]] * v[kCol[k]];
+      gram_p[k] = m.scatter_pp[k] + n * u[kPackedRow[k]] * u[kPackedCol[k]];
+      gram_q[k] = m.scatter_qq[k] + n * v[kPackedRow[k]] * v[kPackedCol[k]];
     }
     for (int r = 0; r < 3; ++r) {
       for (int c = 0; c < 3; ++c) cross_[3 * r + c] = m.scatter_qp[3 * r + c] + n * v[r] * u[c];
@@ -100,33 +104,10 @@ class RotationKernel {
   }
 
   // A_pq = K G_p^-1 (maps the p vectors onto the q vectors).
-  void forward() {
-    const V inverse = broadcast<V>(1.0) / out_.det_p;
-    V a[9];
-    for (int r = 0; r < 3; ++r) {
-      for (int c = 0; c < 3; ++c) {
-        a[3 * r + c] = (cross_[3 * r] * adj_p_[kPacked[0][c]] +
-                        cross_[3 * r + 1] * adj_p_[kPacked[1][c]] +
-                        cross_[3 * r + 2] * adj_p_[kPacked[2][c]]) *
-                       inverse;
-      }
-    }
-    out_.forward = map_invariants(a);
-  }
+  void forward() { out_.forward = fitted_map(adj_p_, out_.det_p, /*transposed=*/false); }
 
   // A_qp = K^T G_q^-1.
-  void backward() {
-    const V inverse = broadcast<V>(1.0) / out_.det_q;
-    V b[9];
-    for (int r = 0; r < 3; ++r) {
-      for (int c = 0; c < 3; ++c) {
-        b[3 * r + c] = (cross_[r] * adj_q_[kPacked[0][c]] + cross_[3 + r] * adj_q_[kPacked[1][c]] +
-                        cross_[6 + r] * adj_q_[kPacked[2][c]]) *
-                       inverse;
-      }
-    }
-    out_.backward = map_invariants(b);
-  }
+  void backward() { out_.backward = fitted_map(adj_q_, out_.det_q, /*transposed=*/true); }
 
   const RotationInvariants<V>& invariants() const { return out_; }
 
@@ -139,7 +120,21 @@ class RotationKernel {
   }
 
  private:
-  static constexpr int kPacked[3][3] = {{0, 1, 2}, {1, 3, 4}, {2, 4, 5}};
+  // Invariants of (K or K^T) G^-1 with G's adjugate and determinant.
+  MapInvariants<V> fitted_map(const V adj[6], V det, bool transposed) const {
+    const auto k = [&](int r, int j) { return transposed ? cross_[3 * j + r] : cross_[3 * r + j]; };
+    const V inverse = broadcast<V>(1.0) / det;
+    V a[9];
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 3; ++c) {
+        a[3 * r + c] = (k(r, 0) * adj[kPackedIndex[0][c]] + k(r, 1) * adj[kPackedIndex[1][c]] +
+                        k(r, 2) * adj[kPackedIndex[2][c]]) *
+                       inverse;
+      }
+    }
+    return map_invariants(a);
+  }
+
   V cross_[9];
   V adj_p_[6], adj_q_[6];
   RotationInvariants<V> out_;
