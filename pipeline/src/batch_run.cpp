@@ -202,7 +202,7 @@ PairExecution execute_pairs(const RunConfig& config, const RunOptions& options,
                             Progress& progress) {
   const SkeletonCache cache(config.cache_dir);
   ModelStageContext context{&config, &cache, options.executable,
-                            (fs::path(config.cache_dir) / "tmp").string()};
+                            extraction_scratch_dir(config.cache_dir)};
   const int model_count = static_cast<int>(model_indices.size());
   const int pair_count = static_cast<int>(pair_indices.size());
   PairExecution run;

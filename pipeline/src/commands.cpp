@@ -46,7 +46,7 @@ DirectContext direct_context(const std::string& config_path, const std::string& 
   if (!dir.empty()) {
     dir = fs::absolute(dir).lexically_normal().string();
     context.cache = std::make_unique<SkeletonCache>(dir);
-    context.scratch = (fs::path(dir) / "tmp").string();
+    context.scratch = extraction_scratch_dir(dir);
   } else {
     context.scratch = (fs::temp_directory_path() / "evbatch-scratch").string();
   }

@@ -64,6 +64,10 @@ std::string skeleton_cache_key(const std::string& mesh_bytes_hash,
                         kExtractionPayloadVersion);
 }
 
+std::string extraction_scratch_dir(const std::string& cache_dir) {
+  return (std::filesystem::path(cache_dir) / "tmp").string();
+}
+
 PreparedModel prepare_model(const ModelSpec& spec, const ModelStageContext& context) {
   PreparedModel model;
   model.spec = spec;

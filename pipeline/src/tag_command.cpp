@@ -97,7 +97,7 @@ int run_tag_mesh(const TagCommandArguments& args, const std::string& executable)
   }
   const SkeletonCache cache(config.cache_dir);
   const ModelStageContext context{&config, &cache, executable,
-                                  (fs::path(config.cache_dir) / "tmp").string()};
+                                  extraction_scratch_dir(config.cache_dir)};
   ModelSpec query_spec;
   query_spec.id = fs::path(args.mesh).stem().string();
   query_spec.mesh = fs::absolute(args.mesh).lexically_normal().string();

@@ -41,6 +41,10 @@ struct ModelStageContext {
   std::string scratch_dir;  // where children write their results
 };
 
+// The folder extraction children write in when skeletons are cached in `cache_dir`:
+// <cache_dir>/tmp (runs, `tag` and the direct subcommands share the convention).
+[[nodiscard]] std::string extraction_scratch_dir(const std::string& cache_dir);
+
 // Never throws for a model's own problems: they come back as ok = false with the reason.
 [[nodiscard]] PreparedModel prepare_model(const ModelSpec& spec, const ModelStageContext& context);
 
