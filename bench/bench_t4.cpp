@@ -11,6 +11,7 @@
 #include <cmath>
 #include <memory>
 #include <random>
+#include <string>
 
 #include "bench_registry.h"
 #include "evbatch/core/electors_search.h"
@@ -81,6 +82,40 @@ void t4_decision(benchmark::State& state, const std::shared_ptr<const T4Workload
       benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
 
+// test_rotation_batch as the search calls it: runs of 16 candidates share one set's moments
+// (one tree node's candidates), `lanes` per vector (1: one at a time; 2: pairs).
+void t4_batch(benchmark::State& state, const std::shared_ptr<const T4Workload>& w, int lanes) {
+  const double eps = ElectorsSearchOptions{}.epsilon_rd;
+  const FeatureGraph& P = w->graphs.p;
+  const FeatureGraph& Q = w->graphs.q;
+  constexpr std::size_t kRun = 16;
+  std::vector<RotationMoments> moments((w->samples.size() + kRun - 1) / kRun);
+  std::vector<RotationRequest> requests;
+  for (std::size_t k = 0; k < w->samples.size(); ++k) {
+    const T4Sample& s = w->samples[k];
+    if (k % kRun == 0) {
+      for (const FeaturePair& pair : s.set) {
+        moments[k / kRun].add(P.embedded.col(pair.p), Q.embedded.col(pair.q));
+      }
+    }
+    requests.push_back({&moments[k / kRun], P.embedded.col(s.candidate.p).data(),
+                        Q.embedded.col(s.candidate.q).data()});
+  }
+  std::vector<RotationVerdict> verdicts(requests.size());
+  for (auto _ : state) {
+    test_rotation_batch(requests, eps, 1e-6, verdicts, lanes);
+    benchmark::DoNotOptimize(verdicts.data());
+  }
+  std::int64_t accepted = 0;
+  for (const RotationVerdict v : verdicts) accepted += v == RotationVerdict::kPass;
+  state.counters["lanes"] = lanes;
+  state.counters["widest_lanes_here"] = widest_rotation_lanes();
+  state.counters["accepted"] = static_cast<double>(accepted);
+  state.counters["ns_per_test"] = benchmark::Counter(
+      static_cast<double>(requests.size()) * 1e-9,
+      benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+
 }  // namespace
 
 void register_t4_benchmarks() {
@@ -107,6 +142,12 @@ void register_t4_benchmarks() {
   benchmark::RegisterBenchmark("t4/decision/quadruped_22x23", [w](benchmark::State& s) {
     t4_decision(s, w);
   })->Unit(benchmark::kMillisecond);
+  for (const int lanes : {1, 2, 4, 8}) {
+    benchmark::RegisterBenchmark(
+        ("t4/batch/lanes_" + std::to_string(lanes) + "/quadruped_22x23").c_str(),
+        [w, lanes](benchmark::State& s) { t4_batch(s, w, lanes); })
+        ->Unit(benchmark::kMillisecond);
+  }
 }
 
 }  // namespace evbatch::bench

@@ -43,12 +43,15 @@ class DepthFirstSearch {
   DepthFirstSearch(const FeatureGraph& P, const FeatureGraph& Q, const ElectorsSearchOptions& o,
                    const std::vector<std::uint8_t>* correct)
       : P_(P), Q_(Q), options_(o), correct_(correct),
-        order_(internal::make_pair_order(P, Q, o.allow_mixed_pairs)) {
+        order_(internal::make_pair_order(P, Q, o.allow_mixed_pairs)),
+        t4_batch_(internal::rotation_batch_function(o.t4_lanes, o.epsilon_rd)) {
     const int ranks = order_.size();
     words_ = std::max(1, (ranks + kWordBits - 1) / kWordBits);
     max_depth_ = std::min(P.size(), Q.size());
     if (options_.max_level > 0) max_depth_ = std::min(max_depth_, options_.max_level);
     build_tables();
+    requests_.resize(order_.size());
+    verdicts_.resize(order_.size());
     available_.resize(max_depth_ + 1, words_);
     path_ok_.resize(max_depth_ + 1, words_);
     topology_ok_.resize(max_depth_ + 1, words_);
@@ -338,8 +341,7 @@ class DepthFirstSearch {
       any = any || bits != 0;
     }
     if (!any) return;
-    // 2. T4 on all of them at once (two per vector, across words); the moments depend on the
-    // path only.
+    // 2. T4 on all of them in one batch (the moments depend on the path only).
     if (use_t4) {
       keep_t4_passes(t4_moments(depth), candidates, first_word, end_word,
                      vote_mode ? &stats : nullptr);
@@ -371,50 +373,33 @@ class DepthFirstSearch {
     return last_pairs;
   }
 
-  // Clears the bits of `candidates` (words [first_word, end_word)) that fail T4, testing two
-  // at a time where the compiler offers two-lane vectors (bit-identical to one at a time);
-  // counts rejections in `stats`.
+  // Clears the bits of `candidates` (words [first_word, end_word)) that fail T4, tested in one
+  // batch (several per vector, bit-identical to one at a time); counts rejections in `stats`.
   void keep_t4_passes(const RotationMoments& moments, Word* candidates, int first_word,
-                      int end_word, LevelStatistics* stats) const {
-    const auto record = [&](int rank, const RotationTest& t4) {
-      if (t4.verdict == RotationVerdict::kPass) return;
-      candidates[rank / kWordBits] &= ~(Word{1} << (rank % kWordBits));
-      if (stats != nullptr) {
-        ++stats->rejected_t4;
-        if (t4.verdict == RotationVerdict::kDegenerate) ++stats->t4_degenerate;
-      }
-    };
-    const auto test_one = [&](int rank) {
-      const FeaturePair a = order_.pair[rank];
-      record(rank, internal::test_rotation(moments, P_.embedded.col(a.p).data(),
-                                           Q_.embedded.col(a.q).data(), options_.epsilon_rd,
-                                           options_.t4_degenerate_tolerance));
-    };
-    int pending = -1;  // a candidate waiting for a partner
+                      int end_word, LevelStatistics* stats) {
+    RotationRequest* request = requests_.data();  // |P||Q| slots, allocated once
+    int count = 0;
     for (int w = first_word; w < end_word; ++w) {
       for (Word b = candidates[w]; b != 0; b &= b - 1) {
-        const int rank = w * kWordBits + std::countr_zero(b);
-#if defined(EVBATCH_HAVE_DOUBLE2)
-        if (pending < 0) {
-          pending = rank;
-          continue;
-        }
-        const FeaturePair a = order_.pair[pending];
-        const FeaturePair c = order_.pair[rank];
-        RotationTest t4[2];
-        internal::test_rotation_pair(
-            moments, P_.embedded.col(a.p).data(), Q_.embedded.col(a.q).data(),
-            P_.embedded.col(c.p).data(), Q_.embedded.col(c.q).data(), options_.epsilon_rd,
-            options_.t4_degenerate_tolerance, t4);
-        record(pending, t4[0]);
-        record(rank, t4[1]);
-        pending = -1;
-#else
-        test_one(rank);
-#endif
+        const FeaturePair a = order_.pair[w * kWordBits + std::countr_zero(b)];
+        request[count++] = {&moments, P_.embedded.col(a.p).data(), Q_.embedded.col(a.q).data()};
       }
     }
-    if (pending >= 0) test_one(pending);
+    RotationVerdict* verdict = verdicts_.data();
+    t4_batch_(request, count, options_.epsilon_rd, options_.t4_degenerate_tolerance, verdict);
+    // The verdicts come in the order the bits were read.
+    for (int w = first_word; w < end_word; ++w) {
+      Word kept = candidates[w];
+      for (Word b = candidates[w]; b != 0; b &= b - 1, ++verdict) {
+        if (*verdict == RotationVerdict::kPass) continue;
+        kept &= ~(b & -b);
+        if (stats != nullptr) {
+          ++stats->rejected_t4;
+          if (*verdict == RotationVerdict::kDegenerate) ++stats->t4_degenerate;
+        }
+      }
+      candidates[w] = kept;
+    }
   }
 
   // Moments of path_[0, depth), extended from the deepest valid prefix: only nodes with a
@@ -469,6 +454,9 @@ class DepthFirstSearch {
   bool stop_ = false;
   std::int64_t first_pass_tree_nodes_ = 0;
   std::chrono::steady_clock::time_point start_;
+  internal::RotationBatchFunction t4_batch_;  // T4 at the width options_.t4_lanes asks for
+  std::vector<RotationRequest> requests_;  // T4 batch being assembled: one slot per rank
+  std::vector<RotationVerdict> verdicts_;
 };
 
 }  // namespace

@@ -1,10 +1,12 @@
 #include "evbatch/core/pruning_tests.h"
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <string>
 
 #include "internal/rotation_kernel.h"
 
@@ -114,6 +116,112 @@ double rotation_distortion(const FeatureGraph& P, const FeatureGraph& Q,
   return test_rotation_distortion(moments, P.embedded.col(candidate.p), Q.embedded.col(candidate.q),
                                   std::numeric_limits<double>::infinity(), degenerate_tolerance)
       .distortion;
+}
+
+}  // namespace evbatch
+
+namespace evbatch {
+namespace {
+
+
+void batch_scalar(const RotationRequest* requests, int count, double epsilon_rd,
+                  double degenerate_tolerance, RotationVerdict* verdicts) {
+  for (int i = 0; i < count; ++i) {
+    verdicts[i] = internal::test_rotation(*requests[i].moments, requests[i].candidate_p,
+                                          requests[i].candidate_q, epsilon_rd,
+                                          degenerate_tolerance)
+                      .verdict;
+  }
+}
+
+#if defined(EVBATCH_HAVE_VECTOR_DOUBLES)
+// One entry point per instruction set; the kernels are always_inline, so each is compiled
+// whole for its target and none leaks into code that runs on CPUs without it.
+void batch_sse2(const RotationRequest* requests, int count, double epsilon_rd,
+                double degenerate_tolerance, RotationVerdict* verdicts) {
+  internal::test_rotation_all_lanes<internal::Double2, 2>(requests, count, epsilon_rd,
+                                                          degenerate_tolerance, verdicts);
+}
+
+#if defined(__x86_64__)
+#define EVBATCH_HAVE_X86_DISPATCH 1
+__attribute__((target("avx2"))) void batch_avx2(const RotationRequest* requests, int count,
+                                                double epsilon_rd, double degenerate_tolerance,
+                                                RotationVerdict* verdicts) {
+  internal::test_rotation_all_lanes<internal::Double4, 4>(requests, count, epsilon_rd,
+                                                          degenerate_tolerance, verdicts);
+}
+
+__attribute__((target("avx512f"))) void batch_avx512(const RotationRequest* requests,
+                                                     int count, double epsilon_rd,
+                                                     double degenerate_tolerance,
+                                                     RotationVerdict* verdicts) {
+  internal::test_rotation_all_lanes<internal::Double8, 8>(requests, count, epsilon_rd,
+                                                          degenerate_tolerance, verdicts);
+}
+#endif
+#endif
+
+int detect_widest_lanes() {
+#if defined(EVBATCH_HAVE_X86_DISPATCH)
+  if (__builtin_cpu_supports("avx512f")) return 8;
+  if (__builtin_cpu_supports("avx2")) return 4;
+#endif
+#if defined(EVBATCH_HAVE_VECTOR_DOUBLES)
+  return 2;
+#else
+  return 1;
+#endif
+}
+
+internal::RotationBatchFunction batch_function(int lanes) {
+  switch (lanes) {
+#if defined(EVBATCH_HAVE_X86_DISPATCH)
+    case 8:
+      return batch_avx512;
+    case 4:
+      return batch_avx2;
+#endif
+#if defined(EVBATCH_HAVE_VECTOR_DOUBLES)
+    case 2:
+      return batch_sse2;
+#endif
+    default:
+      return batch_scalar;
+  }
+}
+
+}  // namespace
+
+int widest_rotation_lanes() {
+  static const int widest = detect_widest_lanes();
+  return widest;
+}
+
+namespace internal {
+RotationBatchFunction rotation_batch_function(int lanes, double epsilon_rd) {
+  if (lanes != 0 && lanes != 1 && lanes != 2 && lanes != 4 && lanes != 8) {
+    throw std::invalid_argument("T4 lanes must be 0, 1, 2, 4 or 8, not " + std::to_string(lanes));
+  }
+  if (is_exact(epsilon_rd)) return batch_scalar;  // RD itself: one at a time
+  // 0: AVX2's 4 lanes even where AVX-512 is offered: on the Zen 4 this was measured on, the
+  // 8-lane kernel was slower (512-bit operations run as two 256-bit halves).
+  const int widest = widest_rotation_lanes();
+  const int width = lanes == 0 ? std::min(widest, 4) : std::min(lanes, widest);
+  return batch_function(width);
+}
+}  // namespace internal
+
+void test_rotation_batch(std::span<const RotationRequest> requests, double epsilon_rd,
+                         double degenerate_tolerance, std::span<RotationVerdict> verdicts,
+                         int lanes) {
+  if (verdicts.size() < requests.size()) {
+    throw std::invalid_argument("test_rotation_batch: fewer verdict slots than requests");
+  }
+  internal::rotation_batch_function(lanes, epsilon_rd)(requests.data(),
+                                                       static_cast<int>(requests.size()),
+                                                       epsilon_rd, degenerate_tolerance,
+                                                       verdicts.data());
 }
 
 }  // namespace evbatch

@@ -85,6 +85,7 @@ void describe(V& v, ElectorsSearchOptions& o) {
   v("max_tree_nodes", o.max_tree_nodes);
   v("time_limit_seconds", o.time_limit_seconds);
   v("t4_all_pairs", o.t4_all_pairs);
+  v("t4_lanes", o.t4_lanes);
   v("vote_level_power", o.vote_level_power);
 }
 template <class V>

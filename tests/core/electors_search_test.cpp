@@ -185,6 +185,41 @@ TEST(ElectorsSearch, DepthFirstEqualsBreadthFirstWithRequiredJunctionPairs) {
   EXPECT_GT(t3_rejections, 0);  // the cases exercise T3
 }
 
+TEST(ElectorsSearch, EveryT4VectorWidthGivesTheSameSearch) {
+  // t4_lanes picks how many candidates T4 tests per vector (8, 4, 2 or 1; 0 = the default for
+  // this CPU): votes, electors and every per-level count must not depend on it. Trees with many
+  // candidates per node fill the wide kernels, the quadruped pair mostly the pair/single path.
+  const NamedGraph a = quadruped({}, Eigen::Matrix3d::Identity(), 1.0);
+  const NamedGraph b = quadruped(bent_shape(), Eigen::Matrix3d::Identity(), 1.7);
+  const FeatureGraph t1 = build_feature_graph(testing::make_random_tree(6, 21)).graph;
+  const FeatureGraph t2 = build_feature_graph(testing::make_random_tree(6, 22, 1)).graph;
+  for (const bool all_pairs : {true, false}) {
+    ElectorsSearchOptions reference_options;
+    reference_options.t4_all_pairs = all_pairs;
+    reference_options.epsilon_c = 0.8;
+    reference_options.t4_lanes = 1;
+    const ElectorsSearchResult quadruped_reference =
+        search_electors(a.graph, b.graph, reference_options);
+    const ElectorsSearchResult tree_reference = search_electors(t1, t2, reference_options);
+    std::int64_t t4_tests = 0;
+    for (const LevelStatistics& level : tree_reference.levels) {
+      t4_tests += level.candidates - level.rejected_t1 - level.rejected_t2 - level.rejected_t3;
+    }
+    EXPECT_GT(t4_tests, 1000);
+    EXPECT_GT(tree_reference.electors, 100);
+    for (const int lanes : {0, 2, 4, 8}) {
+      SCOPED_TRACE("lanes " + std::to_string(lanes) + (all_pairs ? " all pairs" : " last d"));
+      ElectorsSearchOptions options = reference_options;
+      options.t4_lanes = lanes;
+      expect_same_search(search_electors(a.graph, b.graph, options), quadruped_reference);
+      expect_same_search(search_electors(t1, t2, options), tree_reference);
+    }
+  }
+  ElectorsSearchOptions bad;
+  bad.t4_lanes = 3;
+  EXPECT_THROW((void)search_electors(t1, t2, bad), std::invalid_argument);
+}
+
 TEST(ElectorsSearch, CorrectShareGrowsWithLevelOnTheBentCopy) {
   const NamedGraph a = quadruped({}, Eigen::Matrix3d::Identity(), 1.0);
   const NamedGraph b = quadruped(bent_shape(), Eigen::Matrix3d::Identity(), 1.3);

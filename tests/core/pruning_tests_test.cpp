@@ -3,7 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <array>
 #include <cmath>
+#include <iostream>
+#include <span>
 #include <limits>
 #include <random>
 
@@ -179,6 +182,70 @@ TEST(PruningTests, T4DegenerateConfigurationIsInfinite) {
   const FeatureGraph P = hand_graph(1, c, L, flat);
   const std::vector<FeaturePair> set = {{0, 0}, {1, 1}, {2, 2}, {3, 3}};
   EXPECT_TRUE(std::isinf(rotation_distortion(P, P, set, {4, 4}, 3)));
+}
+
+TEST(PruningTests, T4BatchGivesTheSameVerdictsAtEveryWidth) {
+  // test_rotation_batch runs 8, 4 or 2 candidates per vector (branch-free) and the rest in
+  // pairs or one at a time; every lane must reach exactly test_rotation_distortion's verdict.
+  // Requests mix several sets' moments (lanes of one vector from different sets), near-flat
+  // sets (degenerate), reflections and distortions on both sides of eps.
+  std::mt19937 rng(5);
+  std::normal_distribution<double> n(0.0, 1.0);
+  std::vector<RotationMoments> sets(40);
+  std::vector<Eigen::Matrix3d> maps(sets.size());
+  for (std::size_t s = 0; s < sets.size(); ++s) {
+    maps[s] = Eigen::Matrix3d::Identity() + (0.1 + 0.2 * (s % 6)) * Eigen::Matrix3d::Random();
+    if (s % 5 == 0) maps[s].row(0) *= -1.0;  // a reflection
+    const int count = 3 + static_cast<int>(s % 6);
+    for (int i = 0; i < count; ++i) {
+      Eigen::Vector3d p(n(rng), n(rng), n(rng));
+      if (s % 9 == 0) p.z() *= 1e-5;  // nearly coplanar
+      sets[s].add(p, maps[s] * p + 0.05 * Eigen::Vector3d(n(rng), n(rng), n(rng)));
+    }
+  }
+  std::vector<Eigen::Vector3d> cp, cq;
+  std::vector<RotationRequest> requests;
+  const int total = 1003;  // not a multiple of any width: every tail path runs
+  cp.reserve(total);
+  cq.reserve(total);
+  for (int i = 0; i < total; ++i) {
+    // Runs of requests on the same set (as one tree node's candidates), then a switch.
+    const std::size_t s = (i / (1 + i % 7)) % sets.size();
+    cp.emplace_back(n(rng), n(rng), s % 9 == 0 ? 1e-5 * n(rng) : n(rng));
+    cq.push_back(maps[s] * cp.back() + (0.1 * (i % 4)) * Eigen::Vector3d(n(rng), n(rng), n(rng)));
+    requests.push_back({&sets[s], cp.back().data(), cq.back().data()});
+  }
+  for (const double eps : {0.6, 1.0, 2.0}) {
+    std::vector<RotationVerdict> expected(total);
+    std::array<int, 3> tally{};
+    for (int i = 0; i < total; ++i) {
+      expected[i] = test_rotation_distortion(*requests[i].moments, cp[i], cq[i], eps).verdict;
+      ++tally[static_cast<int>(expected[i])];
+    }
+    // The sample has passes, distortions and degenerate sets at every eps.
+    std::cout << "[ info ] eps " << eps << ": " << tally[0] << " pass, " << tally[1]
+              << " distorted, " << tally[2] << " degenerate\n";
+    EXPECT_GT(tally[static_cast<int>(RotationVerdict::kPass)], 50) << eps;
+    EXPECT_GT(tally[static_cast<int>(RotationVerdict::kDistorted)], 50) << eps;
+    EXPECT_GT(tally[static_cast<int>(RotationVerdict::kDegenerate)], 10) << eps;
+    for (const int lanes : {0, 1, 2, 4, 8}) {
+      std::vector<RotationVerdict> got(total, RotationVerdict::kPass);
+      test_rotation_batch(requests, eps, 1e-6, got, lanes);
+      for (int i = 0; i < total; ++i) {
+        ASSERT_EQ(got[i], expected[i]) << "request " << i << " lanes " << lanes << " eps " << eps;
+      }
+      // Short batches take the pair and single paths only.
+      const std::span<const RotationRequest> head(requests.data(), 3);
+      test_rotation_batch(head, eps, 1e-6, got, lanes);
+      for (int i = 0; i < 3; ++i) ASSERT_EQ(got[i], expected[i]) << lanes;
+    }
+  }
+  // Say which widths this CPU ran natively (8 and 4 fall back to narrower kernels elsewhere).
+  std::cout << "[ info ] widest T4 vector on this CPU: " << widest_rotation_lanes()
+            << " lanes\n";
+  std::vector<RotationVerdict> too_few(2), enough(total);
+  EXPECT_THROW(test_rotation_batch(requests, 1.0, 1e-6, too_few), std::invalid_argument);
+  EXPECT_THROW(test_rotation_batch(requests, 1.0, 1e-6, enough, 3), std::invalid_argument);
 }
 
 }  // namespace

@@ -56,6 +56,10 @@ inline void validate_search_inputs(const FeatureGraph& P, const FeatureGraph& Q,
     throw std::invalid_argument("t4_from_level must be >= t4_pair_count + 1");
   }
   if (options.t2_from_level < 2) throw std::invalid_argument("t2_from_level must be >= 2");
+  if (options.t4_lanes != 0 && options.t4_lanes != 1 && options.t4_lanes != 2 &&
+      options.t4_lanes != 4 && options.t4_lanes != 8) {
+    throw std::invalid_argument("t4_lanes must be 0, 1, 2, 4 or 8");
+  }
   if (options.vote_level_power < 0 || options.vote_level_power > 4) {
     throw std::invalid_argument("vote_level_power must be in [0, 4]");
   }

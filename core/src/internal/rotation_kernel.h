@@ -1,14 +1,17 @@
 #pragma once
-// T4's arithmetic (paper §4.2, rotation distortion), split so that the search can test two
+// T4's arithmetic (paper §4.2, rotation distortion), split so that the search can test many
 // candidates at once: RotationKernel<V> forms, per candidate, the invariants of the two
-// fitted maps A_pq and A_qp; decide_direction turns one map's invariants into the verdict.
-// V is double or a two-lane GCC vector of doubles: the template performs exactly the same
-// IEEE operations in the same order for each lane, so both give bit-identical verdicts (the
-// core is compiled with -ffp-contract=off, so no lane or scalar gets a fused multiply-add).
+// fitted maps A_pq and A_qp; decide_direction (one lane) or decide_lanes (all lanes) turns one
+// map's invariants into the verdict. V is double or a GCC vector of 2, 4 or 8 doubles: the
+// templates perform exactly the same IEEE operations in the same order for each lane, so every
+// width gives bit-identical verdicts (the core is compiled with -ffp-contract=off, so no lane or
+// scalar gets a fused multiply-add; +, -, *, / are correctly rounded at every width).
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <type_traits>
+#include <utility>
 
 #include "evbatch/core/pruning_tests.h"
 
@@ -16,11 +19,19 @@ namespace evbatch::internal {
 
 #if defined(__GNUC__)
 using Double2 = double __attribute__((vector_size(16)));
-#define EVBATCH_HAVE_DOUBLE2 1
+using Double4 = double __attribute__((vector_size(32)));
+using Double8 = double __attribute__((vector_size(64)));
+#define EVBATCH_HAVE_VECTOR_DOUBLES 1
+// The batch kernels are instantiated inside functions compiled for AVX2 / AVX-512
+// (t4_batch.cpp); forcing every helper inline keeps each ISA's code inside its own entry point
+// (no out-of-line copy compiled for one ISA can be picked by the linker for another).
+#define EVBATCH_KERNEL_INLINE inline __attribute__((always_inline))
+#else
+#define EVBATCH_KERNEL_INLINE inline
 #endif
 
 template <class V>
-inline V broadcast(double x) {
+EVBATCH_KERNEL_INLINE V broadcast(double x) {
   return V{} + x;  // scalar-vector arithmetic broadcasts; for double it is x
 }
 
@@ -41,7 +52,7 @@ struct MapInvariants {
 
 // Row-major 3x3 a.
 template <class V>
-inline MapInvariants<V> map_invariants(const V a[9]) {
+EVBATCH_KERNEL_INLINE MapInvariants<V> map_invariants(const V a[9]) {
   const V c0 = a[4] * a[8] - a[5] * a[7], c1 = a[5] * a[6] - a[3] * a[8],
           c2 = a[3] * a[7] - a[4] * a[6], c3 = a[2] * a[7] - a[1] * a[8],
           c4 = a[0] * a[8] - a[2] * a[6], c5 = a[1] * a[6] - a[0] * a[7],
@@ -67,7 +78,7 @@ struct RotationInvariants {
 
 // Adjugate (packed xx xy xz yy yz zz) and determinant of a symmetric 3x3 matrix.
 template <class V>
-inline V symmetric_adjugate(const V g[6], V adj[6]) {
+EVBATCH_KERNEL_INLINE V symmetric_adjugate(const V g[6], V adj[6]) {
   adj[0] = g[3] * g[5] - g[4] * g[4];
   adj[1] = g[2] * g[4] - g[1] * g[5];
   adj[2] = g[1] * g[4] - g[2] * g[3];
@@ -75,6 +86,23 @@ inline V symmetric_adjugate(const V g[6], V adj[6]) {
   adj[4] = g[1] * g[2] - g[0] * g[4];
   adj[5] = g[0] * g[3] - g[1] * g[1];
   return g[0] * adj[0] + g[1] * adj[1] + g[2] * adj[2];
+}
+
+// RotationMoments with one lane per candidate (each lane may belong to a different set).
+template <class V>
+struct LaneMoments {
+  V count;
+  V mean_p[3], mean_q[3];
+  V scatter_pp[6], scatter_qq[6], scatter_qp[9];
+};
+
+EVBATCH_KERNEL_INLINE LaneMoments<double> lane_moments(const RotationMoments& m) {
+  LaneMoments<double> x;
+  x.count = m.count;
+  for (int k = 0; k < 3; ++k) x.mean_p[k] = m.mean_p[k], x.mean_q[k] = m.mean_q[k];
+  for (int k = 0; k < 6; ++k) x.scatter_pp[k] = m.scatter_pp[k], x.scatter_qq[k] = m.scatter_qq[k];
+  for (int k = 0; k < 9; ++k) x.scatter_qp[k] = m.scatter_qp[k];
+  return x;
 }
 
 // T4's work for one candidate: the constructor forms G_p, G_q and K; forward() adds A_pq's
@@ -85,8 +113,8 @@ inline V symmetric_adjugate(const V g[6], V adj[6]) {
 template <class V>
 class RotationKernel {
  public:
-  RotationKernel(const RotationMoments& m, const V cp[3], const V cq[3]) {
-    const double n = m.count;
+  EVBATCH_KERNEL_INLINE RotationKernel(const LaneMoments<V>& m, const V cp[3], const V cq[3]) {
+    const V n = m.count;
     const V u[3] = {cp[0] - m.mean_p[0], cp[1] - m.mean_p[1], cp[2] - m.mean_p[2]};
     const V v[3] = {cq[0] - m.mean_q[0], cq[1] - m.mean_q[1], cq[2] - m.mean_q[2]};
     V gram_p[6], gram_q[6];
@@ -104,16 +132,16 @@ class RotationKernel {
   }
 
   // A_pq = K G_p^-1 (maps the p vectors onto the q vectors).
-  void forward() { out_.forward = fitted_map(adj_p_, out_.det_p, /*transposed=*/false); }
+  EVBATCH_KERNEL_INLINE void forward() { out_.forward = fitted_map(adj_p_, out_.det_p, /*transposed=*/false); }
 
   // A_qp = K^T G_q^-1.
-  void backward() { out_.backward = fitted_map(adj_q_, out_.det_q, /*transposed=*/true); }
+  EVBATCH_KERNEL_INLINE void backward() { out_.backward = fitted_map(adj_q_, out_.det_q, /*transposed=*/true); }
 
   const RotationInvariants<V>& invariants() const { return out_; }
 
   // det K: with G_p, G_q positive definite, det A_pq = det K / det G_p and det A_qp =
   // det K / det G_q share its sign, so a reflection is known before either map is formed.
-  V cross_determinant() const {
+  EVBATCH_KERNEL_INLINE V cross_determinant() const {
     const V* k = cross_;
     return k[0] * (k[4] * k[8] - k[5] * k[7]) + k[1] * (k[5] * k[6] - k[3] * k[8]) +
            k[2] * (k[3] * k[7] - k[4] * k[6]);
@@ -121,7 +149,7 @@ class RotationKernel {
 
  private:
   // Invariants of (K or K^T) G^-1 with G's adjugate and determinant.
-  MapInvariants<V> fitted_map(const V adj[6], V det, bool transposed) const {
+  EVBATCH_KERNEL_INLINE MapInvariants<V> fitted_map(const V adj[6], V det, bool transposed) const {
     const auto k = [&](int r, int j) { return transposed ? cross_[3 * j + r] : cross_[3 * r + j]; };
     const V inverse = broadcast<V>(1.0) / det;
     V a[9];
@@ -139,6 +167,15 @@ class RotationKernel {
   V adj_p_[6], adj_q_[6];
   RotationInvariants<V> out_;
 };
+
+// T4 for `count` requests into `verdicts` (test_rotation_batch without the checks).
+using RotationBatchFunction = void (*)(const RotationRequest* requests, int count,
+                                       double epsilon_rd, double degenerate_tolerance,
+                                       RotationVerdict* verdicts);
+
+// The batch kernel for `lanes` (0, 1, 2, 4 or 8; see ElectorsSearchOptions::t4_lanes) on this
+// CPU; one at a time where epsilon_rd is +infinity (RD itself is computed).
+RotationBatchFunction rotation_batch_function(int lanes, double epsilon_rd);
 
 // Nearly coplanar vectors: det(G) <= tolerance^2 (tr G / 3)^3.
 inline bool is_degenerate(double trace, double det, double tolerance) {
@@ -215,7 +252,7 @@ inline bool is_exact(double epsilon_rd) {
 // One candidate, one at a time.
 inline RotationTest test_rotation(const RotationMoments& m, const double* cp, const double* cq,
                                   double epsilon_rd, double degenerate_tolerance) {
-  RotationKernel<double> kernel(m, cp, cq);
+  RotationKernel<double> kernel(lane_moments(m), cp, cq);
   const RotationInvariants<double>& x = kernel.invariants();
   if (degenerate_rotation(x.trace_p, x.det_p, x.trace_q, x.det_q, degenerate_tolerance)) {
     return degenerate_verdict();
@@ -235,15 +272,147 @@ inline RotationTest test_rotation(const RotationMoments& m, const double* cp, co
           std::max(f.distortion, b.distortion)};
 }
 
-#if defined(EVBATCH_HAVE_DOUBLE2)
+#if defined(EVBATCH_HAVE_VECTOR_DOUBLES)
+// ---- Many candidates per vector (test_rotation_batch): branch-free versions of the verdict's
+// steps, lane for lane the same IEEE operations as the scalar code above.
+
+template <class V>
+using LaneMask = decltype(V{} < V{});  // -1 (true) or 0 per lane
+
+// |x| by clearing the sign bit, as std::abs does.
+template <class V>
+EVBATCH_KERNEL_INLINE V lane_abs(V x) {
+  using M = LaneMask<V>;
+  using Element = std::remove_reference_t<decltype(M{}[0])>;
+  return reinterpret_cast<V>(reinterpret_cast<M>(x) & (M{} + std::numeric_limits<Element>::max()));
+}
+
+// is_degenerate per lane.
+template <class V>
+EVBATCH_KERNEL_INLINE LaneMask<V> degenerate_lanes(V trace, V det, double tolerance) {
+  const V third = trace / 3.0;
+  return ~(third > 0.0) | ~(det > tolerance * tolerance * third * third * third);
+}
+
+// decide_direction's verdict (not exact) per lane.
+template <class V>
+EVBATCH_KERNEL_INLINE LaneMask<V> decide_lanes(const MapInvariants<V>& x, double epsilon) {
+  using M = LaneMask<V>;
+  const M negative = x.det < 0.0;
+  M fail = epsilon < kSqrt3 ? negative : M{};
+  const double above = kSqrt3 + epsilon;
+  const double below = kSqrt3 - epsilon;
+  fail |= x.tr > above * above;
+  if (below > 0.0) fail |= x.tr < below * below;
+  const V e3 = lane_abs(x.det);
+  const double epsilon2 = epsilon * epsilon;
+  const V t = 0.5 * (x.tr + 3.0 - epsilon2);  // det >= 0: pass iff F(t) >= t
+  const V excess = t * t - x.tr;
+  const M pass_positive =
+      (t <= 0.0) | (excess <= 0.0) | (4.0 * (x.i2 + 2.0 * e3 * t) >= excess * excess);
+  const V tn = 0.5 * (epsilon2 - x.tr - 3.0);  // det < 0: pass iff not F(tn) > tn
+  const V excess_n = tn * tn - x.tr;
+  const M pass_negative =
+      ~((tn < 0.0) | (excess_n < 0.0) | (4.0 * (x.i2 + 2.0 * e3 * tn) > excess_n * excess_n));
+  return ~fail & ((negative & pass_negative) | (~negative & pass_positive));
+}
+
+// {value(0), ..., value(W - 1)} built in registers (a vector initialiser: no scalar stores
+// followed by a wide load, which would stall store forwarding).
+template <class V, int W, class Value, std::size_t... Lane>
+EVBATCH_KERNEL_INLINE V gather_lanes(const Value& value, std::index_sequence<Lane...>) {
+  return V{value(static_cast<int>(Lane))...};
+}
+
+template <class V, int W, class Value>
+EVBATCH_KERNEL_INLINE V gather_lanes(const Value& value) {
+  return gather_lanes<V, W>(value, std::make_index_sequence<W>{});
+}
+
+template <class V>
+EVBATCH_KERNEL_INLINE LaneMoments<V> broadcast_moments(const RotationMoments& x) {
+  LaneMoments<V> m;
+  m.count = broadcast<V>(x.count);
+  for (int i = 0; i < 3; ++i) m.mean_p[i] = broadcast<V>(x.mean_p[i]);
+  for (int i = 0; i < 3; ++i) m.mean_q[i] = broadcast<V>(x.mean_q[i]);
+  for (int i = 0; i < 6; ++i) m.scatter_pp[i] = broadcast<V>(x.scatter_pp[i]);
+  for (int i = 0; i < 6; ++i) m.scatter_qq[i] = broadcast<V>(x.scatter_qq[i]);
+  for (int i = 0; i < 9; ++i) m.scatter_qp[i] = broadcast<V>(x.scatter_qp[i]);
+  return m;
+}
+
+// One vector of W requests (not exact: epsilon_rd finite). Lanes are independent: a
+// degenerate lane's maps hold garbage that its verdict never reads.
+template <class V, int W>
+EVBATCH_KERNEL_INLINE void test_rotation_lanes(const RotationRequest* requests, double epsilon_rd,
+                                               double degenerate_tolerance,
+                                               RotationVerdict* verdicts) {
+  LaneMoments<V> m;
+  const RotationMoments& first = *requests[0].moments;
+  bool shared = true;  // the common case: one tree node's candidates
+  for (int lane = 1; lane < W; ++lane) shared = shared && requests[lane].moments == &first;
+  if (shared) {
+    m = broadcast_moments<V>(first);
+  } else {
+    const auto field = [&](auto member) {
+      return gather_lanes<V, W>([&](int lane) { return member(*requests[lane].moments); });
+    };
+    m.count = field([](const RotationMoments& x) { return double(x.count); });
+    for (int i = 0; i < 3; ++i) {
+      m.mean_p[i] = field([i](const RotationMoments& x) { return x.mean_p[i]; });
+      m.mean_q[i] = field([i](const RotationMoments& x) { return x.mean_q[i]; });
+    }
+    for (int i = 0; i < 6; ++i) {
+      m.scatter_pp[i] = field([i](const RotationMoments& x) { return x.scatter_pp[i]; });
+      m.scatter_qq[i] = field([i](const RotationMoments& x) { return x.scatter_qq[i]; });
+    }
+    for (int i = 0; i < 9; ++i) {
+      m.scatter_qp[i] = field([i](const RotationMoments& x) { return x.scatter_qp[i]; });
+    }
+  }
+  V cp[3], cq[3];
+  for (int i = 0; i < 3; ++i) {
+    cp[i] = gather_lanes<V, W>([&](int lane) { return requests[lane].candidate_p[i]; });
+    cq[i] = gather_lanes<V, W>([&](int lane) { return requests[lane].candidate_q[i]; });
+  }
+  RotationKernel<V> kernel(m, cp, cq);
+  const RotationInvariants<V>& x = kernel.invariants();
+  using M = LaneMask<V>;
+  const M degenerate = degenerate_lanes(x.trace_p, x.det_p, degenerate_tolerance) |
+                       degenerate_lanes(x.trace_q, x.det_q, degenerate_tolerance);
+  // A reflection (det K < 0) fails as in test_rotation: sum (sigma + 1)^2 >= 3.
+  const M reflection = epsilon_rd < kSqrt3 ? (kernel.cross_determinant() < 0.0) : M{};
+  M pass = ~(degenerate | reflection);
+  // Whole-vector early exits (the verdict per lane is the same with or without them).
+  const auto any = [](M mask) {
+    for (int lane = 0; lane < W; ++lane) {
+      if (mask[lane] != 0) return true;
+    }
+    return false;
+  };
+  if (any(pass)) {
+    kernel.forward();
+    pass &= decide_lanes(x.forward, epsilon_rd);
+    if (any(pass)) {
+      kernel.backward();
+      pass &= decide_lanes(x.backward, epsilon_rd);
+    }
+  }
+  for (int lane = 0; lane < W; ++lane) {
+    verdicts[lane] = degenerate[lane] != 0 ? RotationVerdict::kDegenerate
+                     : pass[lane] != 0     ? RotationVerdict::kPass
+                                           : RotationVerdict::kDistorted;
+  }
+}
+
 // Two candidates against the same moments, one per lane; bit-identical to two scalar calls
 // (A_qp is formed only when a lane still needs it).
-inline void test_rotation_pair(const RotationMoments& m, const double* cp0, const double* cq0,
+EVBATCH_KERNEL_INLINE void test_rotation_pair(const RotationMoments& m, const double* cp0, const double* cq0,
                                const double* cp1, const double* cq1, double epsilon_rd,
                                double degenerate_tolerance, RotationTest out[2]) {
   const Double2 cp[3] = {{cp0[0], cp1[0]}, {cp0[1], cp1[1]}, {cp0[2], cp1[2]}};
   const Double2 cq[3] = {{cq0[0], cq1[0]}, {cq0[1], cq1[1]}, {cq0[2], cq1[2]}};
-  RotationKernel<Double2> kernel(m, cp, cq);
+  RotationKernel<Double2> kernel(broadcast_moments<Double2>(m), cp, cq);
   const RotationInvariants<Double2>& x = kernel.invariants();
   const bool exact = is_exact(epsilon_rd);
   const bool reflections_fail = !exact && epsilon_rd < kSqrt3;
@@ -281,6 +450,47 @@ inline void test_rotation_pair(const RotationMoments& m, const double* cp0, cons
                                                x.backward.det[lane], epsilon_rd, exact);
     out[lane] = {b.pass ? RotationVerdict::kPass : RotationVerdict::kDistorted,
                  std::max(f[lane].distortion, b.distortion)};
+  }
+}
+
+// One request alone (test_rotation, with its early exits).
+EVBATCH_KERNEL_INLINE void test_rotation_one(const RotationRequest& r, double epsilon_rd,
+                                             double degenerate_tolerance,
+                                             RotationVerdict* verdict) {
+  *verdict =
+      test_rotation(*r.moments, r.candidate_p, r.candidate_q, epsilon_rd, degenerate_tolerance)
+          .verdict;
+}
+
+// All requests: W at a time (W = 4 or 8, branch-free), then pairs that share moments (two
+// lanes with test_rotation's early exits: cheaper for the one to three candidates most tree
+// nodes have), then one at a time. W = 2: pairs only.
+template <class V, int W>
+EVBATCH_KERNEL_INLINE void test_rotation_all_lanes(const RotationRequest* requests, int count,
+                                                   double epsilon_rd,
+                                                   double degenerate_tolerance,
+                                                   RotationVerdict* verdicts) {
+  int done = 0;
+  if constexpr (W > 2) {
+    for (; done + W <= count; done += W) {
+      test_rotation_lanes<V, W>(requests + done, epsilon_rd, degenerate_tolerance,
+                                verdicts + done);
+    }
+  }
+  while (done < count) {
+    const RotationRequest& a = requests[done];
+    if (done + 1 < count && requests[done + 1].moments == a.moments) {
+      const RotationRequest& b = requests[done + 1];
+      RotationTest out[2];
+      test_rotation_pair(*a.moments, a.candidate_p, a.candidate_q, b.candidate_p, b.candidate_q,
+                         epsilon_rd, degenerate_tolerance, out);
+      verdicts[done] = out[0].verdict;
+      verdicts[done + 1] = out[1].verdict;
+      done += 2;
+    } else {
+      test_rotation_one(a, epsilon_rd, degenerate_tolerance, verdicts + done);
+      ++done;
+    }
   }
 }
 #endif

@@ -4,6 +4,7 @@
 // and keeps T3 as bit sets per junction push; these plain forms are its reference.
 
 #include <Eigen/Core>
+#include <span>
 #include <vector>
 
 #include "evbatch/core/feature_graph.h"
@@ -88,5 +89,24 @@ struct RotationTest {
                                                     const Eigen::Vector3d& candidate_q,
                                                     double epsilon_rd,
                                                     double degenerate_tolerance = 1e-6);
+
+// One T4 test of a batch: a candidate pair against the moments of a set (each request may
+// name different moments, so one batch can serve the candidates of many tree nodes).
+struct RotationRequest {
+  const RotationMoments* moments = nullptr;
+  const double* candidate_p = nullptr;  // embedded position (x, y, z) in P
+  const double* candidate_q = nullptr;  // the same in Q
+};
+
+// The widest T4 vector this CPU runs: 8 (AVX-512), 4 (AVX2), 2 (SSE2) or 1.
+[[nodiscard]] int widest_rotation_lanes();
+
+// test_rotation_distortion's verdict for every request, `lanes` candidates per vector
+// (0 = widest_rotation_lanes(); 1, 2, 4 or 8, wider than the CPU runs is narrowed). Every width
+// performs the same IEEE operations per candidate, so verdicts are identical at any width.
+// With epsilon_rd = +infinity (exact RD) candidates go one at a time.
+void test_rotation_batch(std::span<const RotationRequest> requests, double epsilon_rd,
+                         double degenerate_tolerance, std::span<RotationVerdict> verdicts,
+                         int lanes = 0);
 
 }  // namespace evbatch
