@@ -38,8 +38,9 @@ struct ElectorsSearchOptions {
   // Not the paper's choice (it uses d = 3 for speed); catches switches the last 3 pairs miss.
   // With T4 on moments (O(1) per candidate for any d) it costs little (README ablation).
   bool t4_all_pairs = true;
-  // T4 candidates per vector: 0 = the widest this CPU runs (8 with AVX-512, 4 with AVX2, else 2);
-  // 1, 2, 4 or 8 to force one. Verdicts, votes and counts are identical at every width.
+  // T4 candidates per vector: 0 = AVX2's 4 where the CPU has it, else 2 (AVX-512's 8 measured
+  // slower on Zen 4, so only on request); 1, 2, 4 or 8 to force one (narrowed to what the CPU
+  // runs). Verdicts, votes and counts are identical at every width.
   int t4_lanes = 0;
   // An elector at level L casts L^vote_level_power votes per pair. 0 is the paper's equal
   // weighting (§5); deeper electors hold a larger share of correct pairs (Table 2).

@@ -102,7 +102,8 @@ struct RotationRequest {
 [[nodiscard]] int widest_rotation_lanes();
 
 // test_rotation_distortion's verdict for every request, `lanes` candidates per vector
-// (0 = widest_rotation_lanes(); 1, 2, 4 or 8, wider than the CPU runs is narrowed). Every width
+// (0 = 4 where the CPU has AVX2, else 2; 1, 2, 4 or 8, wider than the CPU runs is narrowed): 4 or
+// 8 at a time branch-free, the rest in pairs sharing moments or alone. Every width
 // performs the same IEEE operations per candidate, so verdicts are identical at any width.
 // With epsilon_rd = +infinity (exact RD) candidates go one at a time.
 void test_rotation_batch(std::span<const RotationRequest> requests, double epsilon_rd,
