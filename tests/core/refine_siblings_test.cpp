@@ -62,15 +62,23 @@ TEST(RefineSiblings, UndoesANoseEarSwapOnARotatedCopy) {
   const Named b = quadruped(Eigen::AngleAxisd(1.1, Eigen::Vector3d(0.3, 1, 0.2).normalized()).toRotationMatrix());
   std::vector<MatchedPair> pairs = identity(a, b);
   swap_partners(pairs, a.index("nose"), a.index("left_ear"));
-  SiblingRefinementOptions options;
-  options.enabled = true;
-  const SiblingRefinementResult r = refine_siblings(a.graph, b.graph, pairs, uniform_votes(a, b, 3), options);
-  for (const MatchedPair& m : r.pairs) EXPECT_EQ(a.names[m.p], b.names[m.q]) << a.names[m.p];
-  EXPECT_EQ(r.groups_changed, 1);
-  EXPECT_EQ(r.pairs_changed, 2);
-  EXPECT_GE(r.groups, 3);  // head, shoulders, hips
-  // The changed pairs report their own votes.
-  for (const MatchedPair& m : r.pairs) EXPECT_EQ(m.votes, m.p == a.index("nose") || m.p == a.index("left_ear") ? 3 : 10);
+  // The default (original positions, rotation fitted to the pairs) and the MDS embedding.
+  for (const bool use_embedding : {false, true}) {
+    SCOPED_TRACE(use_embedding ? "embedding" : "original positions");
+    SiblingRefinementOptions options;
+    options.enabled = true;
+    options.use_embedding = use_embedding;
+    const SiblingRefinementResult r =
+        refine_siblings(a.graph, b.graph, pairs, uniform_votes(a, b, 3), options);
+    for (const MatchedPair& m : r.pairs) EXPECT_EQ(a.names[m.p], b.names[m.q]) << a.names[m.p];
+    EXPECT_EQ(r.groups_changed, 1);
+    EXPECT_EQ(r.pairs_changed, 2);
+    EXPECT_GE(r.groups, 3);  // head, shoulders, hips
+    // The changed pairs report their own votes.
+    for (const MatchedPair& m : r.pairs) {
+      EXPECT_EQ(m.votes, m.p == a.index("nose") || m.p == a.index("left_ear") ? 3 : 10);
+    }
+  }
 }
 
 TEST(RefineSiblings, UndoesAFootSwapAndKeepsACorrectAnswer) {

@@ -18,18 +18,23 @@
 namespace evbatch {
 
 struct SiblingRefinementOptions {
-  // Off by default: it helps both SMAL halves, three families and the zoo but costs the cow
-  // family (docs/ablation_smal_r.md, ablation_zoo.md); off is the paper.
-  bool enabled = false;
-  // Which coordinates give the directions and the aligning rotation: true = the MDS
-  // pose-normalised embedding T4 uses (§4.2), false = the original model positions.
-  bool use_embedding = true;
+  // On by default since session 3: with the original positions (below) it raised SMAL_r from
+  // 0.756/0.766 to 0.778/0.784 (precision/recall), both halves and every family up or equal,
+  // the zoo's quadrupeds up (docs/ablation_*.md). Off is the paper.
+  bool enabled = true;
+  // Which coordinates give the directions and the aligning rotation: false = the original
+  // model positions (R from the matched pairs, so no shared orientation is assumed), true = the
+  // MDS pose-normalised embedding T4 uses (§4.2). The embedding kept a left/right sense poorly
+  // and cost the cow family 0.04; even with the rotation fitted to the ground truth it reached
+  // only 0.80 (session 3), so direction cues alone cannot settle heads (see README).
+  bool use_embedding = false;
   // A group is re-assigned only when its cost (sum over its pairs of ||R d_p - d_q||^2 for the
   // unit directions d, in [0, 4] per pair, minus the vote term below) drops by more than this.
   double min_improvement = 0.0;
   // Weight of the votes in the group's cost: each pair adds -vote_weight * s_pq / max s in the
   // group, so directions only overturn near-ties when this is large (dimensionless; 0 = the
-  // directions alone). 2: the best of 0, 1, 2, 4 on half A of SMAL_r, confirmed on half B.
+  // directions alone). 2: tied best of 0, 1, 1.5, 2, 3, 4, 6 on half A of SMAL_r (with 3),
+  // confirmed on half B; 0 is far worse (0.707): directions alone mislead.
   double vote_weight = 2.0;
   // Largest number of terminals on either side of a group (the search is exhaustive).
   int max_group_size = 6;
