@@ -160,6 +160,22 @@ SiblingRefinementResult refine_siblings(const FeatureGraph& P, const FeatureGrap
         allowed[r][c] = votes_of(group.p_nodes[r], group.q_nodes[c]) > 0;
       }
     }
+    // Relative branch lengths: each tip's skeletal path length from the junction over the
+    // group's longest (the nose is the longest tip of the head in nearly every model).
+    if (options.length_weight > 0.0) {
+      double longest_p = 0.0, longest_q = 0.0;
+      for (const int t : group.p_nodes) longest_p = std::max(longest_p, P.path_length(t, anchor.p));
+      for (const int t : group.q_nodes) longest_q = std::max(longest_q, Q.path_length(t, anchor.q));
+      if (longest_p > 0.0 && longest_q > 0.0) {
+        for (int r = 0; r < rows; ++r) {
+          const double lp = P.path_length(group.p_nodes[r], anchor.p) / longest_p;
+          for (int c = 0; c < cols; ++c) {
+            const double d = lp - Q.path_length(group.q_nodes[c], anchor.q) / longest_q;
+            cost(r, c) += options.length_weight * d * d;
+          }
+        }
+      }
+    }
     if (options.vote_weight > 0.0) {
       std::int64_t most = 1;
       for (const int p : group.p_nodes)

@@ -107,6 +107,7 @@ void describe(V& v, SiblingRefinementOptions& o) {
   v("use_embedding", o.use_embedding);
   v("min_improvement", o.min_improvement);
   v("vote_weight", o.vote_weight);
+  v("length_weight", o.length_weight);
   v("max_group_size", o.max_group_size);
 }
 template <class V>

@@ -81,6 +81,33 @@ TEST(RefineSiblings, UndoesANoseEarSwapOnARotatedCopy) {
   }
 }
 
+TEST(RefineSiblings, BranchLengthsOverturnVotesThatFavourASwap) {
+  // Votes that favour a nose/ear swap strongly enough that the directions alone keep it; the
+  // branch-length term (the nose is the head's longest tip, an ear under half as long) undoes it.
+  const Named a = quadruped(), b = quadruped();
+  std::vector<MatchedPair> pairs = identity(a, b);
+  const int nose = a.index("nose"), ear = a.index("left_ear");
+  swap_partners(pairs, nose, ear);
+  std::vector<std::int64_t> votes = uniform_votes(a, b, 1);
+  const auto at = [&](int p, int q) -> std::int64_t& {
+    return votes[static_cast<std::size_t>(p) * b.graph.size() + q];
+  };
+  at(nose, b.index("left_ear")) = 10;
+  at(ear, b.index("nose")) = 10;
+  SiblingRefinementOptions options;
+  options.vote_weight = 10.0;
+  options.length_weight = 0.0;
+  const SiblingRefinementResult kept = refine_siblings(a.graph, b.graph, pairs, votes, options);
+  EXPECT_EQ(b.names[std::find_if(kept.pairs.begin(), kept.pairs.end(), [&](const MatchedPair& m) {
+                      return m.p == nose;
+                    })->q],
+            "left_ear");
+  options.length_weight = 50.0;
+  const SiblingRefinementResult fixed = refine_siblings(a.graph, b.graph, pairs, votes, options);
+  for (const MatchedPair& m : fixed.pairs) EXPECT_EQ(a.names[m.p], b.names[m.q]) << a.names[m.p];
+  EXPECT_EQ(fixed.pairs_changed, 2);
+}
+
 TEST(RefineSiblings, UndoesAFootSwapAndKeepsACorrectAnswer) {
   const Named a = quadruped(), b = quadruped();
   SiblingRefinementOptions options;

@@ -29,13 +29,20 @@ struct SiblingRefinementOptions {
   // only 0.80 (session 3), so direction cues alone cannot settle heads (see README).
   bool use_embedding = false;
   // A group is re-assigned only when its cost (sum over its pairs of ||R d_p - d_q||^2 for the
-  // unit directions d, in [0, 4] per pair, minus the vote term below) drops by more than this.
+  // unit directions d, in [0, 4] per pair, minus the vote term, plus the length term below)
+  // drops by more than this.
   double min_improvement = 0.0;
   // Weight of the votes in the group's cost: each pair adds -vote_weight * s_pq / max s in the
   // group, so directions only overturn near-ties when this is large (dimensionless; 0 = the
   // directions alone). 2: tied best of 0, 1, 1.5, 2, 3, 4, 6 on half A of SMAL_r (with 3),
   // confirmed on half B; 0 is far worse (0.707): directions alone mislead.
   double vote_weight = 2.0;
+  // Weight of a branch-length term: each pair adds length_weight * (l_p - l_q)^2, l = the tip's
+  // skeletal path length from the junction over the longest in its group (a nose is the
+  // longest tip of a head in nearly every SMAL_r model, ears shorter; dimensionless, 0 = off).
+  // 4: the largest of 1, 2, 4, 6, 8, 12, 16, 32 that lost no family (half A best at 16, with
+  // the hippo family down one pair); +0.005 / +0.006 on SMAL_r, both halves, the zoo up.
+  double length_weight = 4.0;
   // Largest number of terminals on either side of a group (the search is exhaustive).
   int max_group_size = 6;
 };
