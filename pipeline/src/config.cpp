@@ -7,6 +7,9 @@
 #include <regex>
 #include <set>
 #include <sstream>
+#include <stdexcept>
+
+#include "evbatch/core/electors_search.h"
 
 namespace evbatch::pipeline {
 namespace fs = std::filesystem;
@@ -182,6 +185,15 @@ RunConfig parse_config(const json& j, const std::string& source, const std::stri
   }
   if (j.contains("skeleton")) read_options(j["skeleton"], source, "/skeleton", config.skeleton);
   if (j.contains("matching")) read_options(j["matching"], source, "/matching", config.matching);
+  // Out-of-range search options would fail every pair one by one: say so once, up front.
+  try {
+    validate_search_options(config.matching.search);
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError(source, "/matching/search", e.what());
+  }
+  if (config.matching.refine_siblings.max_group_size < 1) {
+    throw ConfigError(source, "/matching/refine_siblings/max_group_size", "must be >= 1");
+  }
   if (j.contains("eval")) read_options(j["eval"], source, "/eval", config.eval);
   if (j.contains("report")) read_options(j["report"], source, "/report", config.report);
   return config;

@@ -209,6 +209,22 @@ TEST_F(ConfigTest, UnknownNestedOptionKey) {
                "/models/0/colour", "unknown key");
 }
 
+TEST_F(ConfigTest, OutOfRangeSearchOptionsAreConfigErrors) {
+  // Caught at load time, not as one failure per pair.
+  expect_error(config_with(kTwoModels, R"(, "matching": {"search": {"t4_lanes": 3}})"),
+               "/matching/search", "t4_lanes must be 0, 1, 2, 4 or 8");
+  expect_error(config_with(kTwoModels, R"(, "matching": {"search": {"t4_pair_count": 2}})"),
+               "/matching/search", "t4_pair_count (d) must be >= 3");
+  expect_error(config_with(kTwoModels, R"(, "matching": {"search": {"epsilon_rd": -1}})"),
+               "/matching/search", "non-negative");
+  expect_error(
+      config_with(kTwoModels, R"(, "matching": {"refine_siblings": {"max_group_size": 0}})"),
+      "/matching/refine_siblings/max_group_size", "must be >= 1");
+  // In range: loads.
+  (void)load_config(
+      write_config(config_with(kTwoModels, R"(, "matching": {"search": {"t4_lanes": 8}})")));
+}
+
 TEST_F(ConfigTest, WrongType) {
   expect_error(config_with(kTwoModels, R"(, "skeleton": {"mcf": {"max_iterations": "x"}})"),
                "/skeleton/mcf/max_iterations", "expected an integer");

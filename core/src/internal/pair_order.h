@@ -51,22 +51,7 @@ inline void validate_search_inputs(const FeatureGraph& P, const FeatureGraph& Q,
                                    const std::vector<std::uint8_t>* correct_pairs) {
   P.validate();
   Q.validate();
-  if (options.t4_pair_count < 3) throw std::invalid_argument("t4_pair_count (d) must be >= 3");
-  if (options.t4_from_level < options.t4_pair_count + 1) {
-    throw std::invalid_argument("t4_from_level must be >= t4_pair_count + 1");
-  }
-  if (options.t2_from_level < 2) throw std::invalid_argument("t2_from_level must be >= 2");
-  if (options.t4_lanes != 0 && options.t4_lanes != 1 && options.t4_lanes != 2 &&
-      options.t4_lanes != 4 && options.t4_lanes != 8) {
-    throw std::invalid_argument("t4_lanes must be 0, 1, 2, 4 or 8");
-  }
-  if (options.vote_level_power < 0 || options.vote_level_power > 4) {
-    throw std::invalid_argument("vote_level_power must be in [0, 4]");
-  }
-  if (options.elector_min_level < 1) throw std::invalid_argument("elector_min_level must be >= 1");
-  if (!(options.epsilon_c >= 0.0) || !(options.epsilon_rd >= 0.0)) {
-    throw std::invalid_argument("epsilon_c and epsilon_rd must be non-negative");
-  }
+  validate_search_options(options);
   if (correct_pairs != nullptr &&
       correct_pairs->size() != static_cast<std::size_t>(P.size()) * Q.size()) {
     throw std::invalid_argument("correct-pair mask must have |P| x |Q| entries");
