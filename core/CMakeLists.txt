@@ -36,3 +36,9 @@ target_compile_options(evbatch_core PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-ffp-
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
   set_source_files_properties(src/electors_search.cpp PROPERTIES COMPILE_OPTIONS "-mpopcnt")
 endif()
+# pruning_tests.cpp holds T4's AVX2 / AVX-512 entry points. GCC's -Wpsabi notes that 256/512-bit
+# vectors are passed differently with and without AVX; every helper that takes or returns one is
+# inlined into its entry point (flatten + always_inline), so no such call exists: silence it.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  set_source_files_properties(src/pruning_tests.cpp PROPERTIES COMPILE_OPTIONS "-Wno-psabi")
+endif()

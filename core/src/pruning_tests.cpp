@@ -135,9 +135,10 @@ void batch_scalar(const RotationRequest* requests, int count, double epsilon_rd,
 }
 
 #if defined(EVBATCH_HAVE_VECTOR_DOUBLES)
-// One entry point per instruction set; the kernels are always_inline, so each is compiled
-// whole for its target and none leaks into code that runs on CPUs without it.
-void batch_sse2(const RotationRequest* requests, int count, double epsilon_rd,
+// One entry point per instruction set; `flatten` inlines every call inside it (the kernels are
+// also always_inline), so each is compiled whole for its target: none of its code leaks into
+// functions that run on CPUs without it, and no vector crosses a call between two ISAs.
+__attribute__((flatten)) void batch_sse2(const RotationRequest* requests, int count, double epsilon_rd,
                 double degenerate_tolerance, RotationVerdict* verdicts) {
   internal::test_rotation_all_lanes<internal::Double2, 2>(requests, count, epsilon_rd,
                                                           degenerate_tolerance, verdicts);
@@ -145,14 +146,14 @@ void batch_sse2(const RotationRequest* requests, int count, double epsilon_rd,
 
 #if defined(__x86_64__)
 #define EVBATCH_HAVE_X86_DISPATCH 1
-__attribute__((target("avx2"))) void batch_avx2(const RotationRequest* requests, int count,
+__attribute__((target("avx2"), flatten)) void batch_avx2(const RotationRequest* requests, int count,
                                                 double epsilon_rd, double degenerate_tolerance,
                                                 RotationVerdict* verdicts) {
   internal::test_rotation_all_lanes<internal::Double4, 4>(requests, count, epsilon_rd,
                                                           degenerate_tolerance, verdicts);
 }
 
-__attribute__((target("avx512f"))) void batch_avx512(const RotationRequest* requests,
+__attribute__((target("avx512f"), flatten)) void batch_avx512(const RotationRequest* requests,
                                                      int count, double epsilon_rd,
                                                      double degenerate_tolerance,
                                                      RotationVerdict* verdicts) {
@@ -164,6 +165,7 @@ __attribute__((target("avx512f"))) void batch_avx512(const RotationRequest* requ
 
 int detect_widest_lanes() {
 #if defined(EVBATCH_HAVE_X86_DISPATCH)
+  __builtin_cpu_init();  // in case this runs before libgcc's own initialisation
   if (__builtin_cpu_supports("avx512f")) return 8;
   if (__builtin_cpu_supports("avx2")) return 4;
 #endif
@@ -217,6 +219,14 @@ void test_rotation_batch(std::span<const RotationRequest> requests, double epsil
                          int lanes) {
   if (verdicts.size() < requests.size()) {
     throw std::invalid_argument("test_rotation_batch: fewer verdict slots than requests");
+  }
+  if (requests.size() > static_cast<std::size_t>(std::numeric_limits<int>::max())) {
+    throw std::invalid_argument("test_rotation_batch: more than INT_MAX requests");
+  }
+  for (const RotationRequest& r : requests) {
+    if (r.moments == nullptr || r.candidate_p == nullptr || r.candidate_q == nullptr) {
+      throw std::invalid_argument("test_rotation_batch: a request with a null pointer");
+    }
   }
   internal::rotation_batch_function(lanes, epsilon_rd)(requests.data(),
                                                        static_cast<int>(requests.size()),

@@ -240,12 +240,26 @@ TEST(PruningTests, T4BatchGivesTheSameVerdictsAtEveryWidth) {
       for (int i = 0; i < 3; ++i) ASSERT_EQ(got[i], expected[i]) << lanes;
     }
   }
-  // Say which widths this CPU ran natively (8 and 4 fall back to narrower kernels elsewhere).
-  std::cout << "[ info ] widest T4 vector on this CPU: " << widest_rotation_lanes()
-            << " lanes\n";
+  // eps = +inf asks for RD itself: one at a time at every width, same verdicts.
+  const double inf = std::numeric_limits<double>::infinity();
+  for (const int lanes : {0, 4, 8}) {
+    std::vector<RotationVerdict> got(total);
+    test_rotation_batch(requests, inf, 1e-6, got, lanes);
+    for (int i = 0; i < total; ++i) {
+      ASSERT_EQ(got[i], test_rotation_distortion(*requests[i].moments, cp[i], cq[i], inf).verdict)
+          << i;
+    }
+  }
+  // Say which widths this CPU ran natively (8 and 4 fall back to narrower kernels elsewhere),
+  // so narrowed coverage shows in the log.
+  std::cout << "[ info ] widest T4 vector on this CPU: " << widest_rotation_lanes() << " lanes"
+            << (widest_rotation_lanes() < 8 ? " (the 8-lane kernel was not exercised)" : "")
+            << "\n";
   std::vector<RotationVerdict> too_few(2), enough(total);
   EXPECT_THROW(test_rotation_batch(requests, 1.0, 1e-6, too_few), std::invalid_argument);
   EXPECT_THROW(test_rotation_batch(requests, 1.0, 1e-6, enough, 3), std::invalid_argument);
+  std::vector<RotationRequest> broken = {requests[0], {nullptr, cp[0].data(), cq[0].data()}};
+  EXPECT_THROW(test_rotation_batch(broken, 1.0, 1e-6, enough), std::invalid_argument);
 }
 
 }  // namespace

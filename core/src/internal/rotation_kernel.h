@@ -22,9 +22,11 @@ using Double2 = double __attribute__((vector_size(16)));
 using Double4 = double __attribute__((vector_size(32)));
 using Double8 = double __attribute__((vector_size(64)));
 #define EVBATCH_HAVE_VECTOR_DOUBLES 1
-// The batch kernels are instantiated inside functions compiled for AVX2 / AVX-512
-// (t4_batch.cpp); forcing every helper inline keeps each ISA's code inside its own entry point
-// (no out-of-line copy compiled for one ISA can be picked by the linker for another).
+// The batch kernels are instantiated inside entry points compiled for AVX2 / AVX-512
+// (pruning_tests.cpp, target + flatten attributes). Forcing every helper inline keeps each ISA's
+// code inside its own entry point: no out-of-line copy compiled for one ISA can be picked by the
+// linker for another, and no vector is passed between functions compiled for different ISAs
+// (whose calling conventions for 256/512-bit vectors differ).
 #define EVBATCH_KERNEL_INLINE inline __attribute__((always_inline))
 #else
 #define EVBATCH_KERNEL_INLINE inline
@@ -32,7 +34,7 @@ using Double8 = double __attribute__((vector_size(64)));
 
 template <class V>
 EVBATCH_KERNEL_INLINE V broadcast(double x) {
-  return V{} + x;  // scalar-vector arithmetic broadcasts; for double it is x
+  return x - V{};  // scalar-vector arithmetic broadcasts; x - (+0) keeps -0 (x + 0 would not)
 }
 
 inline constexpr double kSqrt3 = 1.7320508075688772;
@@ -150,7 +152,9 @@ class RotationKernel {
  private:
   // Invariants of (K or K^T) G^-1 with G's adjugate and determinant.
   EVBATCH_KERNEL_INLINE MapInvariants<V> fitted_map(const V adj[6], V det, bool transposed) const {
-    const auto k = [&](int r, int j) { return transposed ? cross_[3 * j + r] : cross_[3 * r + j]; };
+    const auto k = [&](int r, int j) __attribute__((always_inline)) {
+      return transposed ? cross_[3 * j + r] : cross_[3 * r + j];
+    };
     const V inverse = broadcast<V>(1.0) / det;
     V a[9];
     for (int r = 0; r < 3; ++r) {
@@ -354,7 +358,7 @@ EVBATCH_KERNEL_INLINE void test_rotation_lanes(const RotationRequest* requests, 
   if (shared) {
     m = broadcast_moments<V>(first);
   } else {
-    const auto field = [&](auto member) {
+    const auto field = [&](auto member) __attribute__((always_inline)) {
       return gather_lanes<V, W>([&](int lane) { return member(*requests[lane].moments); });
     };
     m.count = field([](const RotationMoments& x) { return double(x.count); });
@@ -384,7 +388,7 @@ EVBATCH_KERNEL_INLINE void test_rotation_lanes(const RotationRequest* requests, 
   const M reflection = epsilon_rd < kSqrt3 ? (kernel.cross_determinant() < 0.0) : M{};
   M pass = ~(degenerate | reflection);
   // Whole-vector early exits (the verdict per lane is the same with or without them).
-  const auto any = [](M mask) {
+  const auto any = [](M mask) __attribute__((always_inline)) {
     for (int lane = 0; lane < W; ++lane) {
       if (mask[lane] != 0) return true;
     }

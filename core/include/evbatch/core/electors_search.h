@@ -87,13 +87,13 @@ struct ElectorsSearchResult {
   double seconds = 0.0;
 };
 
-// correct_pairs (optional): |P| x |Q| mask, 1 where (p, q) is a ground-truth pair, for the
-// per-level correctness statistics only; it never influences the search.
-// Throws std::invalid_argument on invalid graphs, options or required pairs.
 // Throws std::invalid_argument naming the first option out of its range (levels, d, lanes,
 // vote power, epsilons); search_electors checks the same, plus what depends on the graphs.
 void validate_search_options(const ElectorsSearchOptions& options);
 
+// correct_pairs (optional): |P| x |Q| mask, 1 where (p, q) is a ground-truth pair, for the
+// per-level correctness statistics only; it never influences the search.
+// Throws std::invalid_argument on invalid graphs, options or required pairs.
 [[nodiscard]] ElectorsSearchResult search_electors(
     const FeatureGraph& P, const FeatureGraph& Q, const ElectorsSearchOptions& options = {},
     const std::vector<std::uint8_t>* correct_pairs = nullptr);

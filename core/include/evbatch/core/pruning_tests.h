@@ -92,6 +92,7 @@ struct RotationTest {
 
 // One T4 test of a batch: a candidate pair against the moments of a set (each request may
 // name different moments, so one batch can serve the candidates of many tree nodes).
+// All three pointers must be non-null (test_rotation_batch throws otherwise).
 struct RotationRequest {
   const RotationMoments* moments = nullptr;
   const double* candidate_p = nullptr;  // embedded position (x, y, z) in P

@@ -18,9 +18,10 @@
 namespace evbatch {
 
 struct SiblingRefinementOptions {
-  // On by default since session 3: with the original positions (below) it raised SMAL_r from
-  // 0.756/0.766 to 0.778/0.784 (precision/recall), both halves and every family up or equal,
-  // the zoo's quadrupeds up (docs/ablation_*.md). Off is the paper.
+  // On by default since session 3: with the original positions (below) and the length term it
+  // raised SMAL_r from 0.756/0.766 to 0.783/0.790 (precision/recall; 0.778/0.784 without the
+  // length term), both halves and every family up or equal, the zoo up (docs/ablation_*.md).
+  // Off is the paper.
   bool enabled = true;
   // Which coordinates give the directions and the aligning rotation: false = the original
   // model positions (R from the matched pairs, so no shared orientation is assumed), true = the
@@ -35,7 +36,9 @@ struct SiblingRefinementOptions {
   // Weight of the votes in the group's cost: each pair adds -vote_weight * s_pq / max s in the
   // group, so directions only overturn near-ties when this is large (dimensionless; 0 = the
   // directions alone). 2: tied best of 0, 1, 1.5, 2, 3, 4, 6 on half A of SMAL_r (with 3),
-  // confirmed on half B; 0 is far worse (0.707): directions alone mislead.
+  // confirmed on half B, measured before the length term existed; with it, 1 is marginally
+  // ahead on half A (0.770 vs 0.765 precision) but costs the hippo and horse families, and 0 is
+  // far worse (0.723; 0.707 before): directions alone mislead.
   double vote_weight = 2.0;
   // Weight of a branch-length term: each pair adds length_weight * (l_p - l_q)^2, l = the tip's
   // skeletal path length from the junction over the longest in its group (a nose is the
