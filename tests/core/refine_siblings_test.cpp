@@ -81,19 +81,29 @@ TEST(RefineSiblings, UndoesANoseEarSwapOnARotatedCopy) {
   }
 }
 
+// Two identical copies answered with nose and left ear swapped, every pair with one vote but the
+// two swapped pairs, which get `swapped_votes`.
+struct SwappedHead {
+  Named a = quadruped(), b = quadruped();
+  std::vector<MatchedPair> pairs = identity(a, b);
+  int nose = a.index("nose"), ear = a.index("left_ear");
+  std::vector<std::int64_t> votes = uniform_votes(a, b, 1);
+  explicit SwappedHead(std::int64_t swapped_votes) {
+    swap_partners(pairs, nose, ear);
+    votes[static_cast<std::size_t>(nose) * b.graph.size() + b.index("left_ear")] = swapped_votes;
+    votes[static_cast<std::size_t>(ear) * b.graph.size() + b.index("nose")] = swapped_votes;
+  }
+};
+
 TEST(RefineSiblings, BranchLengthsOverturnVotesThatFavourASwap) {
   // Votes that favour a nose/ear swap strongly enough that the directions alone keep it; the
   // branch-length term (the nose is the head's longest tip, an ear under half as long) undoes it.
-  const Named a = quadruped(), b = quadruped();
-  std::vector<MatchedPair> pairs = identity(a, b);
-  const int nose = a.index("nose"), ear = a.index("left_ear");
-  swap_partners(pairs, nose, ear);
-  std::vector<std::int64_t> votes = uniform_votes(a, b, 1);
-  const auto at = [&](int p, int q) -> std::int64_t& {
-    return votes[static_cast<std::size_t>(p) * b.graph.size() + q];
-  };
-  at(nose, b.index("left_ear")) = 10;
-  at(ear, b.index("nose")) = 10;
+  const SwappedHead head(10);
+  const Named& a = head.a;
+  const Named& b = head.b;
+  const std::vector<MatchedPair>& pairs = head.pairs;
+  const std::vector<std::int64_t>& votes = head.votes;
+  const int nose = head.nose;
   SiblingRefinementOptions options;
   options.vote_weight = 10.0;
   options.length_weight = 0.0;
@@ -137,13 +147,11 @@ TEST(RefineSiblings, NeverIntroducesAPairWithoutVotes) {
 
 TEST(RefineSiblings, VoteWeightKeepsAClearVoteWinner) {
   // Strong votes for the swapped answer outweigh the directions when vote_weight is large.
-  const Named a = quadruped(), b = quadruped();
-  std::vector<MatchedPair> pairs = identity(a, b);
-  const int nose = a.index("nose"), ear = a.index("left_ear");
-  swap_partners(pairs, nose, ear);
-  std::vector<std::int64_t> votes = uniform_votes(a, b, 1);
-  votes[static_cast<std::size_t>(nose) * b.graph.size() + b.index("left_ear")] = 100;
-  votes[static_cast<std::size_t>(ear) * b.graph.size() + b.index("nose")] = 100;
+  const SwappedHead head(100);
+  const Named& a = head.a;
+  const Named& b = head.b;
+  const std::vector<MatchedPair>& pairs = head.pairs;
+  const std::vector<std::int64_t>& votes = head.votes;
   SiblingRefinementOptions options;
   options.enabled = true;
   options.vote_weight = 10.0;
