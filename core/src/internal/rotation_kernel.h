@@ -466,9 +466,9 @@ EVBATCH_KERNEL_INLINE void test_rotation_one(const RotationRequest& r, double ep
           .verdict;
 }
 
-// All requests: W at a time (W = 4 or 8, branch-free), then pairs that share moments (two
-// lanes with test_rotation's early exits: cheaper for the one to three candidates most tree
-// nodes have), then one at a time. W = 2: pairs only.
+// All requests: W at a time (W = 4 or 8, branch-free; W - 1 left over also go as one padded
+// vector), then pairs that share moments (two lanes with test_rotation's early exits: cheaper
+// for the one or two candidates many tree nodes have), then one at a time. W = 2: pairs only.
 template <class V, int W>
 EVBATCH_KERNEL_INLINE void test_rotation_all_lanes(const RotationRequest* requests, int count,
                                                    double epsilon_rd,
@@ -479,6 +479,15 @@ EVBATCH_KERNEL_INLINE void test_rotation_all_lanes(const RotationRequest* reques
     for (; done + W <= count; done += W) {
       test_rotation_lanes<V, W>(requests + done, epsilon_rd, degenerate_tolerance,
                                 verdicts + done);
+    }
+    // W - 1 left: one padded vector is cheaper than a pair and a single.
+    if (count - done == W - 1) {
+      RotationRequest padded[W];
+      RotationVerdict padded_verdicts[W];
+      for (int lane = 0; lane < W; ++lane) padded[lane] = requests[std::min(done + lane, count - 1)];
+      test_rotation_lanes<V, W>(padded, epsilon_rd, degenerate_tolerance, padded_verdicts);
+      for (int lane = 0; lane < W - 1; ++lane) verdicts[done + lane] = padded_verdicts[lane];
+      return;
     }
   }
   while (done < count) {
