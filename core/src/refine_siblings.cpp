@@ -8,11 +8,13 @@
 namespace evbatch {
 namespace {
 
-// The junction nearest to terminal t by skeletal geodesic (ties: the lower index), or -1.
-int nearest_junction(const FeatureGraph& g, int t) {
+// The junction nearest to terminal t by skeletal geodesic (ties: the lower index), among those
+// `allowed` marks when given, or -1.
+int nearest_junction(const FeatureGraph& g, int t, const std::vector<char>* allowed = nullptr) {
   int best = -1;
   double best_length = std::numeric_limits<double>::infinity();
   for (int j = 0; j < g.junction_count; ++j) {
+    if (allowed != nullptr && !(*allowed)[j]) continue;
     if (g.path_length(t, j) < best_length) {
       best_length = g.path_length(t, j);
       best = j;
@@ -108,8 +110,18 @@ SiblingRefinementResult refine_siblings(const FeatureGraph& P, const FeatureGrap
   const Eigen::Matrix3d rotation = aligning_rotation(xp, xq, pairs);
 
   std::vector<int> near_p(P.size(), -1), near_q(Q.size(), -1);
-  for (int t = P.junction_count; t < P.size(); ++t) near_p[t] = nearest_junction(P, t);
-  for (int t = Q.junction_count; t < Q.size(); ++t) near_q[t] = nearest_junction(Q, t);
+  // Tips are grouped under their nearest junction, or their nearest matched junction.
+  const bool matched_only = options.group_by_matched_junctions;
+  std::vector<char> matched_p(P.junction_count, 0), matched_q(Q.junction_count, 0);
+  for (const MatchedPair& m : pairs) {
+    if (P.is_junction(m.p) && Q.is_junction(m.q)) matched_p[m.p] = matched_q[m.q] = 1;
+  }
+  for (int t = P.junction_count; t < P.size(); ++t) {
+    near_p[t] = nearest_junction(P, t, matched_only ? &matched_p : nullptr);
+  }
+  for (int t = Q.junction_count; t < Q.size(); ++t) {
+    near_q[t] = nearest_junction(Q, t, matched_only ? &matched_q : nullptr);
+  }
   std::vector<int> slot_of_p(P.size(), -1), slot_of_q(Q.size(), -1);
   for (int k = 0; k < static_cast<int>(pairs.size()); ++k) {
     slot_of_p[pairs[k].p] = k;

@@ -118,6 +118,31 @@ TEST(RefineSiblings, BranchLengthsOverturnVotesThatFavourASwap) {
   EXPECT_EQ(fixed.pairs_changed, 2);
 }
 
+TEST(RefineSiblings, GroupsUnderTheNearestMatchedJunctionOnRequest) {
+  // The head junction pair is missing from the answer: by default the head's tips form no
+  // group (their nearest junction is unmatched) and a nose/ear swap stays; grouped under their
+  // nearest matched junction (the shoulders) the swap is undone.
+  const Named a = quadruped(), b = quadruped();
+  std::vector<MatchedPair> pairs;
+  for (const MatchedPair& m : identity(a, b)) {
+    if (m.p != a.index("head_junction")) pairs.push_back(m);
+  }
+  ASSERT_EQ(pairs.size() + 1, identity(a, b).size());
+  swap_partners(pairs, a.index("nose"), a.index("left_ear"));
+  SiblingRefinementOptions options;
+  const auto nose_partner = [&](const SiblingRefinementResult& r) {
+    return b.names[std::find_if(r.pairs.begin(), r.pairs.end(), [&](const MatchedPair& m) {
+                     return m.p == a.index("nose");
+                   })->q];
+  };
+  EXPECT_EQ(nose_partner(refine_siblings(a.graph, b.graph, pairs, uniform_votes(a, b, 3), options)),
+            "left_ear");
+  options.group_by_matched_junctions = true;
+  const SiblingRefinementResult r =
+      refine_siblings(a.graph, b.graph, pairs, uniform_votes(a, b, 3), options);
+  for (const MatchedPair& m : r.pairs) EXPECT_EQ(a.names[m.p], b.names[m.q]) << a.names[m.p];
+}
+
 TEST(RefineSiblings, UndoesAFootSwapAndKeepsACorrectAnswer) {
   const Named a = quadruped(), b = quadruped();
   SiblingRefinementOptions options;

@@ -46,6 +46,10 @@ struct SiblingRefinementOptions {
   // 4: the largest of 1, 2, 4, 6, 8, 12, 16, 32 that lost no family (half A best at 16, with
   // the hippo family down one pair); +0.005 / +0.006 on SMAL_r, both halves, the zoo up.
   double length_weight = 4.0;
+  // Group each tip under its nearest *matched* junction rather than its nearest junction, so a
+  // spurious unmatched junction near a foot does not take the foot out of every group. SMAL_r:
+  // 0.790/0.797 (vs 0.783/0.790), half A +0.018, but half B -0.001 and canine -1 pair, so off.
+  bool group_by_matched_junctions = false;
   // Largest number of terminals on either side of a group (the search is exhaustive).
   int max_group_size = 6;
 };
