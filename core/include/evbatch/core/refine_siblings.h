@@ -48,7 +48,8 @@ struct SiblingRefinementOptions {
   double length_weight = 4.0;
   // Group each tip under its nearest *matched* junction rather than its nearest junction, so a
   // spurious unmatched junction near a foot does not take the foot out of every group. SMAL_r:
-  // 0.790/0.797 (vs 0.783/0.790), half A +0.018, but half B -0.001 and canine -1 pair, so off.
+  // 0.790/0.797 (vs 0.783/0.790), half A +0.018, but half B -0.001, canine -1 pair and the zoo
+  // 0.255/0.221 (vs 0.262/0.227), so off.
   bool group_by_matched_junctions = false;
   // Largest number of terminals on either side of a group (the search is exhaustive).
   int max_group_size = 6;
