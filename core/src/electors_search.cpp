@@ -42,7 +42,10 @@ class DepthFirstSearch {
  public:
   DepthFirstSearch(const FeatureGraph& P, const FeatureGraph& Q, const ElectorsSearchOptions& o,
                    const std::vector<std::uint8_t>* correct)
-      : P_(P), Q_(Q), options_(o), correct_(correct),
+      : P_(P),
+        Q_(Q),
+        options_(o),
+        correct_(correct),
         order_(internal::make_pair_order(P, Q, o.allow_mixed_pairs)),
         t4_batch_(internal::rotation_batch_function(o.t4_lanes, o.epsilon_rd)) {
     const int ranks = order_.size();
@@ -61,7 +64,6 @@ class DepthFirstSearch {
     near_q_.assign(static_cast<std::size_t>(max_depth_ + 1) * Q.size(), {});
     path_.resize(max_depth_);
     prefix_moments_.resize(max_depth_ + 1);
-    last_pairs_.resize(max_depth_ + 1);
     correct_along_.assign(max_depth_ + 1, 0);
     subtree_weight_.assign(max_depth_ + 1, 0);
     score_along_.assign(max_depth_ + 1, 0);
@@ -112,7 +114,8 @@ class DepthFirstSearch {
         const FeaturePair b = order_.pair[s];
         if (a.p == b.p || a.q == b.q) continue;
         set_bit(free_row, s);
-        if (!options_.enable_t2 || passes_path_test(P_, Q_, b, a, options_.epsilon_c, options_.epsilon_path_radius)) {
+        if (!options_.enable_t2 ||
+            passes_path_test(P_, Q_, b, a, options_.epsilon_c, options_.epsilon_path_radius)) {
           set_bit(t2_row, s);
         }
       }
@@ -184,7 +187,8 @@ class DepthFirstSearch {
         const FeaturePair b = order_.pair[s];
         const Word bit = Word{1} << (s % kWordBits);
         if (b.p == pair.p || b.q == pair.q) child_available[s / kWordBits] &= ~bit;
-        if (options_.enable_t2 && !passes_path_test(P_, Q_, b, pair, options_.epsilon_c, options_.epsilon_path_radius)) {
+        if (options_.enable_t2 &&
+            !passes_path_test(P_, Q_, b, pair, options_.epsilon_c, options_.epsilon_path_radius)) {
           child_ok[s / kWordBits] &= ~bit;
         }
       }
@@ -196,7 +200,8 @@ class DepthFirstSearch {
     correct_along_[depth + 1] = correct_along_[depth] + (correct ? 1 : 0);
     if (mode_ == Mode::kBestElector) {
       score_along_[depth + 1] =
-          score_along_[depth] + result_.votes[static_cast<std::size_t>(pair.p) * Q_.size() + pair.q];
+          score_along_[depth] +
+          result_.votes[static_cast<std::size_t>(pair.p) * Q_.size() + pair.q];
     }
   }
 
@@ -365,12 +370,11 @@ class DepthFirstSearch {
   // T4's moments for the node at `depth`: all its pairs, or the last d.
   const RotationMoments& t4_moments(int depth) {
     if (options_.t4_all_pairs) return prefix_moments(depth);
-    RotationMoments& last_pairs = last_pairs_[depth];
-    last_pairs = RotationMoments{};
+    last_pairs_ = RotationMoments{};
     for (int i = depth - options_.t4_pair_count; i < depth; ++i) {
-      last_pairs.add(P_.embedded.col(path_[i].p), Q_.embedded.col(path_[i].q));
+      last_pairs_.add(P_.embedded.col(path_[i].p), Q_.embedded.col(path_[i].q));
     }
-    return last_pairs;
+    return last_pairs_;
   }
 
   // Clears the bits of `candidates` (words [first_word, end_word)) that fail T4, tested in one
@@ -437,14 +441,15 @@ class DepthFirstSearch {
   int max_depth_ = 0;
   BitRows t1_, shares_no_node_, t2_;
   BitRows available_, path_ok_;
-  BitRows topology_ok_;              // T3 rows, written only by junction pushes
-  BitRows node_bits_;                // [depth]: the node's candidates, then those passing T4
-  std::vector<int> topology_row_;    // [depth]: the row of topology_ok_/near_* in force
+  BitRows topology_ok_;            // T3 rows, written only by junction pushes
+  BitRows node_bits_;              // [depth]: the node's candidates, then those passing T4
+  std::vector<int> topology_row_;  // [depth]: the row of topology_ok_/near_* in force
   std::vector<NearestJunction> near_p_, near_q_;
   std::vector<FeaturePair> path_;
   std::vector<RotationMoments> prefix_moments_;  // [k]: moments of path_[0, k), k <= moments_valid_
   int moments_valid_ = 0;
-  std::vector<RotationMoments> last_pairs_;      // [k]: T4's last d pairs before depth k
+  RotationMoments
+      last_pairs_;  // T4's last d pairs of the node being expanded (used before recursing)
   std::vector<int> correct_along_;
   std::vector<std::int64_t> subtree_weight_;  // [level]: votes of electors below, not yet flushed
   std::vector<std::int64_t> score_along_;     // [level]: best-elector pass, summed votes on path
@@ -455,7 +460,7 @@ class DepthFirstSearch {
   std::int64_t first_pass_tree_nodes_ = 0;
   std::chrono::steady_clock::time_point start_;
   internal::RotationBatchFunction t4_batch_;  // T4 at the width options_.t4_lanes asks for
-  std::vector<RotationRequest> requests_;  // T4 batch being assembled: one slot per rank
+  std::vector<RotationRequest> requests_;     // T4 batch being assembled: one slot per rank
   std::vector<RotationVerdict> verdicts_;
 };
 
@@ -467,8 +472,7 @@ void validate_search_options(const ElectorsSearchOptions& options) {
     throw std::invalid_argument("t4_from_level must be >= t4_pair_count + 1");
   }
   if (options.t2_from_level < 2) throw std::invalid_argument("t2_from_level must be >= 2");
-  if (options.t4_lanes != 0 && options.t4_lanes != 1 && options.t4_lanes != 2 &&
-      options.t4_lanes != 4 && options.t4_lanes != 8) {
+  if (!internal::is_rotation_lane_count(options.t4_lanes)) {
     throw std::invalid_argument("t4_lanes must be 0, 1, 2, 4 or 8");
   }
   if (options.vote_level_power < 0 || options.vote_level_power > 4) {

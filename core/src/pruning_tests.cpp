@@ -62,8 +62,10 @@ void RotationMoments::add(const Eigen::Vector3d& p_position, const Eigen::Vector
   ++count;
   const double inverse = count < 65 ? kReciprocal[count] : 1.0 / count;
   const double weight = before * inverse;
-  const double dp[3] = {p_position[0] - mean_p[0], p_position[1] - mean_p[1], p_position[2] - mean_p[2]};
-  const double dq[3] = {q_position[0] - mean_q[0], q_position[1] - mean_q[1], q_position[2] - mean_q[2]};
+  const double dp[3] = {p_position[0] - mean_p[0], p_position[1] - mean_p[1],
+                        p_position[2] - mean_p[2]};
+  const double dq[3] = {q_position[0] - mean_q[0], q_position[1] - mean_q[1],
+                        q_position[2] - mean_q[2]};
   for (int i = 0; i < 3; ++i) {
     mean_p[i] += dp[i] * inverse;
     mean_q[i] += dq[i] * inverse;
@@ -99,7 +101,8 @@ double one_sided_rotation_distortion(const Eigen::Matrix3Xd& from, const Eigen::
     for (int c = 0; c < 3; ++c) a[3 * r + c] = map(r, c);
   }
   const internal::MapInvariants<double> x = internal::map_invariants(a);
-  return internal::decide_direction(x.tr, x.i2, x.det, std::numeric_limits<double>::infinity(), true)
+  return internal::decide_direction(x.tr, x.i2, x.det, std::numeric_limits<double>::infinity(),
+                                    true)
       .distortion;
 }
 
@@ -118,19 +121,12 @@ double rotation_distortion(const FeatureGraph& P, const FeatureGraph& Q,
       .distortion;
 }
 
-}  // namespace evbatch
-
-namespace evbatch {
 namespace {
-
 
 void batch_scalar(const RotationRequest* requests, int count, double epsilon_rd,
                   double degenerate_tolerance, RotationVerdict* verdicts) {
   for (int i = 0; i < count; ++i) {
-    verdicts[i] = internal::test_rotation(*requests[i].moments, requests[i].candidate_p,
-                                          requests[i].candidate_q, epsilon_rd,
-                                          degenerate_tolerance)
-                      .verdict;
+    internal::test_rotation_one(requests[i], epsilon_rd, degenerate_tolerance, verdicts + i);
   }
 }
 
@@ -138,8 +134,9 @@ void batch_scalar(const RotationRequest* requests, int count, double epsilon_rd,
 // One entry point per instruction set; `flatten` inlines every call inside it (the kernels are
 // also always_inline), so each is compiled whole for its target: none of its code leaks into
 // functions that run on CPUs without it, and no vector crosses a call between two ISAs.
-__attribute__((flatten)) void batch_sse2(const RotationRequest* requests, int count, double epsilon_rd,
-                double degenerate_tolerance, RotationVerdict* verdicts) {
+__attribute__((flatten)) void batch_sse2(const RotationRequest* requests, int count,
+                                         double epsilon_rd, double degenerate_tolerance,
+                                         RotationVerdict* verdicts) {
   internal::test_rotation_all_lanes<internal::Double2, 2>(requests, count, epsilon_rd,
                                                           degenerate_tolerance, verdicts);
 }
@@ -147,16 +144,17 @@ __attribute__((flatten)) void batch_sse2(const RotationRequest* requests, int co
 #if defined(__x86_64__)
 #define EVBATCH_HAVE_X86_DISPATCH 1
 __attribute__((target("avx2"), flatten)) void batch_avx2(const RotationRequest* requests, int count,
-                                                double epsilon_rd, double degenerate_tolerance,
-                                                RotationVerdict* verdicts) {
+                                                         double epsilon_rd,
+                                                         double degenerate_tolerance,
+                                                         RotationVerdict* verdicts) {
   internal::test_rotation_all_lanes<internal::Double4, 4>(requests, count, epsilon_rd,
                                                           degenerate_tolerance, verdicts);
 }
 
 __attribute__((target("avx512f"), flatten)) void batch_avx512(const RotationRequest* requests,
-                                                     int count, double epsilon_rd,
-                                                     double degenerate_tolerance,
-                                                     RotationVerdict* verdicts) {
+                                                              int count, double epsilon_rd,
+                                                              double degenerate_tolerance,
+                                                              RotationVerdict* verdicts) {
   internal::test_rotation_all_lanes<internal::Double8, 8>(requests, count, epsilon_rd,
                                                           degenerate_tolerance, verdicts);
 }
@@ -202,7 +200,7 @@ int widest_rotation_lanes() {
 
 namespace internal {
 RotationBatchFunction rotation_batch_function(int lanes, double epsilon_rd) {
-  if (lanes != 0 && lanes != 1 && lanes != 2 && lanes != 4 && lanes != 8) {
+  if (!is_rotation_lane_count(lanes)) {
     throw std::invalid_argument("T4 lanes must be 0, 1, 2, 4 or 8, not " + std::to_string(lanes));
   }
   if (is_exact(epsilon_rd)) return batch_scalar;  // RD itself: one at a time
@@ -228,10 +226,9 @@ void test_rotation_batch(std::span<const RotationRequest> requests, double epsil
       throw std::invalid_argument("test_rotation_batch: a request with a null pointer");
     }
   }
-  internal::rotation_batch_function(lanes, epsilon_rd)(requests.data(),
-                                                       static_cast<int>(requests.size()),
-                                                       epsilon_rd, degenerate_tolerance,
-                                                       verdicts.data());
+  internal::rotation_batch_function(lanes, epsilon_rd)(
+      requests.data(), static_cast<int>(requests.size()), epsilon_rd, degenerate_tolerance,
+      verdicts.data());
 }
 
 }  // namespace evbatch

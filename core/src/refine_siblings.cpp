@@ -44,7 +44,7 @@ Eigen::Matrix3d aligning_rotation(const Eigen::Matrix3Xd& xp, const Eigen::Matri
 struct Group {
   std::vector<int> p_nodes;  // terminals of P free to take part
   std::vector<int> q_nodes;
-  std::vector<int> slots;    // indices into the pairs list of the group's current pairs
+  std::vector<int> slots;  // indices into the pairs list of the group's current pairs
 };
 
 // Exhaustive search for the cheapest injective matching of exactly `count` P nodes; costs must
@@ -52,7 +52,10 @@ struct Group {
 class GroupSearch {
  public:
   GroupSearch(const Eigen::MatrixXd& cost, const std::vector<std::vector<bool>>& allowed, int count)
-      : cost_(cost), allowed_(allowed), count_(count), used_(cost.cols(), false),
+      : cost_(cost),
+        allowed_(allowed),
+        count_(count),
+        used_(cost.cols(), false),
         current_(cost.rows(), -1) {}
 
   double run() {
@@ -127,7 +130,9 @@ SiblingRefinementResult refine_siblings(const FeatureGraph& P, const FeatureGrap
     slot_of_p[pairs[k].p] = k;
     slot_of_q[pairs[k].q] = k;
   }
-  const auto votes_of = [&](int p, int q) { return votes[static_cast<std::size_t>(p) * Q.size() + q]; };
+  const auto votes_of = [&](int p, int q) {
+    return votes[static_cast<std::size_t>(p) * Q.size() + q];
+  };
 
   for (const MatchedPair& anchor : pairs) {
     if (!P.is_junction(anchor.p) || !Q.is_junction(anchor.q)) continue;
@@ -194,7 +199,8 @@ SiblingRefinementResult refine_siblings(const FeatureGraph& P, const FeatureGrap
         for (const int q : group.q_nodes) most = std::max(most, votes_of(p, q));
       for (int r = 0; r < rows; ++r)
         for (int c = 0; c < cols; ++c)
-          cost(r, c) -= options.vote_weight * static_cast<double>(votes_of(group.p_nodes[r], group.q_nodes[c])) /
+          cost(r, c) -= options.vote_weight *
+                        static_cast<double>(votes_of(group.p_nodes[r], group.q_nodes[c])) /
                         static_cast<double>(most);
     }
     // Every candidate matching has exactly `count` pairs, so shifting all entries by the same
@@ -203,10 +209,12 @@ SiblingRefinementResult refine_siblings(const FeatureGraph& P, const FeatureGrap
     cost.array() -= cost.minCoeff();
     std::vector<int> current(rows, -1);
     for (const int slot : group.slots) {
-      const int r = static_cast<int>(
-          std::find(group.p_nodes.begin(), group.p_nodes.end(), pairs[slot].p) - group.p_nodes.begin());
-      const int c = static_cast<int>(
-          std::find(group.q_nodes.begin(), group.q_nodes.end(), pairs[slot].q) - group.q_nodes.begin());
+      const int r =
+          static_cast<int>(std::find(group.p_nodes.begin(), group.p_nodes.end(), pairs[slot].p) -
+                           group.p_nodes.begin());
+      const int c =
+          static_cast<int>(std::find(group.q_nodes.begin(), group.q_nodes.end(), pairs[slot].q) -
+                           group.q_nodes.begin());
       current[r] = c;
     }
     double current_cost = 0.0;  // summed in row order, as the search sums

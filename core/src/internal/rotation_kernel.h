@@ -63,8 +63,7 @@ EVBATCH_KERNEL_INLINE MapInvariants<V> map_invariants(const V a[9]) {
   MapInvariants<V> out;
   out.tr = a[0] * a[0] + a[1] * a[1] + a[2] * a[2] + a[3] * a[3] + a[4] * a[4] + a[5] * a[5] +
            a[6] * a[6] + a[7] * a[7] + a[8] * a[8];
-  out.i2 = c0 * c0 + c1 * c1 + c2 * c2 + c3 * c3 + c4 * c4 + c5 * c5 + c6 * c6 + c7 * c7 +
-           c8 * c8;
+  out.i2 = c0 * c0 + c1 * c1 + c2 * c2 + c3 * c3 + c4 * c4 + c5 * c5 + c6 * c6 + c7 * c7 + c8 * c8;
   out.det = a[0] * c0 + a[1] * c1 + a[2] * c2;
   return out;
 }
@@ -72,8 +71,8 @@ EVBATCH_KERNEL_INLINE MapInvariants<V> map_invariants(const V a[9]) {
 // Everything T4 needs about one candidate.
 template <class V>
 struct RotationInvariants {
-  V trace_p, det_p;  // of G_p = sum x x^T (degeneracy)
-  V trace_q, det_q;  // of G_q = sum y y^T
+  V trace_p, det_p;           // of G_p = sum x x^T (degeneracy)
+  V trace_q, det_q;           // of G_q = sum y y^T
   MapInvariants<V> forward;   // A_pq = K G_p^-1, K = sum y x^T
   MapInvariants<V> backward;  // A_qp = K^T G_q^-1
 };
@@ -98,13 +97,17 @@ struct LaneMoments {
   V scatter_pp[6], scatter_qq[6], scatter_qp[9];
 };
 
-EVBATCH_KERNEL_INLINE LaneMoments<double> lane_moments(const RotationMoments& m) {
-  LaneMoments<double> x;
-  x.count = m.count;
-  for (int k = 0; k < 3; ++k) x.mean_p[k] = m.mean_p[k], x.mean_q[k] = m.mean_q[k];
-  for (int k = 0; k < 6; ++k) x.scatter_pp[k] = m.scatter_pp[k], x.scatter_qq[k] = m.scatter_qq[k];
-  for (int k = 0; k < 9; ++k) x.scatter_qp[k] = m.scatter_qp[k];
-  return x;
+// The same moments in every lane (V = double: a plain copy).
+template <class V>
+EVBATCH_KERNEL_INLINE LaneMoments<V> broadcast_moments(const RotationMoments& x) {
+  LaneMoments<V> m;
+  m.count = broadcast<V>(x.count);
+  for (int i = 0; i < 3; ++i) m.mean_p[i] = broadcast<V>(x.mean_p[i]);
+  for (int i = 0; i < 3; ++i) m.mean_q[i] = broadcast<V>(x.mean_q[i]);
+  for (int i = 0; i < 6; ++i) m.scatter_pp[i] = broadcast<V>(x.scatter_pp[i]);
+  for (int i = 0; i < 6; ++i) m.scatter_qq[i] = broadcast<V>(x.scatter_qq[i]);
+  for (int i = 0; i < 9; ++i) m.scatter_qp[i] = broadcast<V>(x.scatter_qp[i]);
+  return m;
 }
 
 // T4's work for one candidate: the constructor forms G_p, G_q and K; forward() adds A_pq's
@@ -134,10 +137,14 @@ class RotationKernel {
   }
 
   // A_pq = K G_p^-1 (maps the p vectors onto the q vectors).
-  EVBATCH_KERNEL_INLINE void forward() { out_.forward = fitted_map(adj_p_, out_.det_p, /*transposed=*/false); }
+  EVBATCH_KERNEL_INLINE void forward() {
+    out_.forward = fitted_map(adj_p_, out_.det_p, /*transposed=*/false);
+  }
 
   // A_qp = K^T G_q^-1.
-  EVBATCH_KERNEL_INLINE void backward() { out_.backward = fitted_map(adj_q_, out_.det_q, /*transposed=*/true); }
+  EVBATCH_KERNEL_INLINE void backward() {
+    out_.backward = fitted_map(adj_q_, out_.det_q, /*transposed=*/true);
+  }
 
   const RotationInvariants<V>& invariants() const { return out_; }
 
@@ -171,6 +178,11 @@ class RotationKernel {
   V adj_p_[6], adj_q_[6];
   RotationInvariants<V> out_;
 };
+
+// The T4 widths ElectorsSearchOptions::t4_lanes and test_rotation_batch accept (0 = default).
+inline bool is_rotation_lane_count(int lanes) {
+  return lanes == 0 || lanes == 1 || lanes == 2 || lanes == 4 || lanes == 8;
+}
 
 // T4 for `count` requests into `verdicts` (test_rotation_batch without the checks).
 using RotationBatchFunction = void (*)(const RotationRequest* requests, int count,
@@ -256,7 +268,7 @@ inline bool is_exact(double epsilon_rd) {
 // One candidate, one at a time.
 inline RotationTest test_rotation(const RotationMoments& m, const double* cp, const double* cq,
                                   double epsilon_rd, double degenerate_tolerance) {
-  RotationKernel<double> kernel(lane_moments(m), cp, cq);
+  RotationKernel<double> kernel(broadcast_moments<double>(m), cp, cq);
   const RotationInvariants<double>& x = kernel.invariants();
   if (degenerate_rotation(x.trace_p, x.det_p, x.trace_q, x.det_q, degenerate_tolerance)) {
     return degenerate_verdict();
@@ -274,6 +286,15 @@ inline RotationTest test_rotation(const RotationMoments& m, const double* cp, co
       decide_direction(x.backward.tr, x.backward.i2, x.backward.det, epsilon_rd, exact);
   return {b.pass ? RotationVerdict::kPass : RotationVerdict::kDistorted,
           std::max(f.distortion, b.distortion)};
+}
+
+// One request alone (test_rotation, with its early exits).
+EVBATCH_KERNEL_INLINE void test_rotation_one(const RotationRequest& r, double epsilon_rd,
+                                             double degenerate_tolerance,
+                                             RotationVerdict* verdict) {
+  *verdict =
+      test_rotation(*r.moments, r.candidate_p, r.candidate_q, epsilon_rd, degenerate_tolerance)
+          .verdict;
 }
 
 #if defined(EVBATCH_HAVE_VECTOR_DOUBLES)
@@ -331,18 +352,6 @@ EVBATCH_KERNEL_INLINE V gather_lanes(const Value& value, std::index_sequence<Lan
 template <class V, int W, class Value>
 EVBATCH_KERNEL_INLINE V gather_lanes(const Value& value) {
   return gather_lanes<V, W>(value, std::make_index_sequence<W>{});
-}
-
-template <class V>
-EVBATCH_KERNEL_INLINE LaneMoments<V> broadcast_moments(const RotationMoments& x) {
-  LaneMoments<V> m;
-  m.count = broadcast<V>(x.count);
-  for (int i = 0; i < 3; ++i) m.mean_p[i] = broadcast<V>(x.mean_p[i]);
-  for (int i = 0; i < 3; ++i) m.mean_q[i] = broadcast<V>(x.mean_q[i]);
-  for (int i = 0; i < 6; ++i) m.scatter_pp[i] = broadcast<V>(x.scatter_pp[i]);
-  for (int i = 0; i < 6; ++i) m.scatter_qq[i] = broadcast<V>(x.scatter_qq[i]);
-  for (int i = 0; i < 9; ++i) m.scatter_qp[i] = broadcast<V>(x.scatter_qp[i]);
-  return m;
 }
 
 // One vector of W requests (not exact: epsilon_rd finite). Lanes are independent: a
@@ -411,9 +420,10 @@ EVBATCH_KERNEL_INLINE void test_rotation_lanes(const RotationRequest* requests, 
 
 // Two candidates against the same moments, one per lane; bit-identical to two scalar calls
 // (A_qp is formed only when a lane still needs it).
-EVBATCH_KERNEL_INLINE void test_rotation_pair(const RotationMoments& m, const double* cp0, const double* cq0,
-                               const double* cp1, const double* cq1, double epsilon_rd,
-                               double degenerate_tolerance, RotationTest out[2]) {
+EVBATCH_KERNEL_INLINE void test_rotation_pair(const RotationMoments& m, const double* cp0,
+                                              const double* cq0, const double* cp1,
+                                              const double* cq1, double epsilon_rd,
+                                              double degenerate_tolerance, RotationTest out[2]) {
   const Double2 cp[3] = {{cp0[0], cp1[0]}, {cp0[1], cp1[1]}, {cp0[2], cp1[2]}};
   const Double2 cq[3] = {{cq0[0], cq1[0]}, {cq0[1], cq1[1]}, {cq0[2], cq1[2]}};
   RotationKernel<Double2> kernel(broadcast_moments<Double2>(m), cp, cq);
@@ -457,34 +467,24 @@ EVBATCH_KERNEL_INLINE void test_rotation_pair(const RotationMoments& m, const do
   }
 }
 
-// One request alone (test_rotation, with its early exits).
-EVBATCH_KERNEL_INLINE void test_rotation_one(const RotationRequest& r, double epsilon_rd,
-                                             double degenerate_tolerance,
-                                             RotationVerdict* verdict) {
-  *verdict =
-      test_rotation(*r.moments, r.candidate_p, r.candidate_q, epsilon_rd, degenerate_tolerance)
-          .verdict;
-}
-
 // All requests: W at a time (W = 4 or 8, branch-free; W - 1 left over also go as one padded
 // vector), then pairs that share moments (two lanes with test_rotation's early exits: cheaper
 // for the one or two candidates many tree nodes have), then one at a time. W = 2: pairs only.
 template <class V, int W>
 EVBATCH_KERNEL_INLINE void test_rotation_all_lanes(const RotationRequest* requests, int count,
-                                                   double epsilon_rd,
-                                                   double degenerate_tolerance,
+                                                   double epsilon_rd, double degenerate_tolerance,
                                                    RotationVerdict* verdicts) {
   int done = 0;
   if constexpr (W > 2) {
     for (; done + W <= count; done += W) {
-      test_rotation_lanes<V, W>(requests + done, epsilon_rd, degenerate_tolerance,
-                                verdicts + done);
+      test_rotation_lanes<V, W>(requests + done, epsilon_rd, degenerate_tolerance, verdicts + done);
     }
     // W - 1 left: one padded vector is cheaper than a pair and a single.
     if (count - done == W - 1) {
       RotationRequest padded[W];
       RotationVerdict padded_verdicts[W];
-      for (int lane = 0; lane < W; ++lane) padded[lane] = requests[std::min(done + lane, count - 1)];
+      for (int lane = 0; lane < W; ++lane)
+        padded[lane] = requests[std::min(done + lane, count - 1)];
       test_rotation_lanes<V, W>(padded, epsilon_rd, degenerate_tolerance, padded_verdicts);
       for (int lane = 0; lane < W - 1; ++lane) verdicts[done + lane] = padded_verdicts[lane];
       return;

@@ -59,7 +59,7 @@ struct SiblingRefinementResult {
   // The input's pairs; a re-assigned group's pairs are written back into that group's positions
   // in the list, in P order (pairs it did not change keep their entries).
   std::vector<MatchedPair> pairs;
-  int groups = 0;                  // junction pairs with terminals considered
+  int groups = 0;  // junction pairs with terminals considered
   int groups_changed = 0;
   int pairs_changed = 0;
 };
