@@ -65,6 +65,13 @@ PreparedModel prepare_direct(const std::string& mesh_path, const DirectContext& 
   return model;
 }
 
+// --cache DIR and --no-cache of the direct subcommands (read by direct_context).
+void add_cache_options(CLI::App& command, std::string& cache_dir, bool& no_cache) {
+  command.add_option("--cache", cache_dir,
+                     "skeleton cache folder (default: the config's cache_dir; none without --config)");
+  command.add_flag("--no-cache", no_cache, "neither read nor write a skeleton cache");
+}
+
 }  // namespace
 
 int run_command_line(int argc, char** argv) {
@@ -104,9 +111,7 @@ int run_command_line(int argc, char** argv) {
   skeleton_cmd->add_option("--config", skeleton_config, "take skeleton options from a run config");
   std::string skeleton_cache;
   bool skeleton_no_cache = false;
-  skeleton_cmd->add_option("--cache", skeleton_cache,
-                           "skeleton cache folder (default: the config's cache_dir; none without --config)");
-  skeleton_cmd->add_flag("--no-cache", skeleton_no_cache, "neither read nor write a skeleton cache");
+  add_cache_options(*skeleton_cmd, skeleton_cache, skeleton_no_cache);
 
   CLI::App* match_cmd = app.add_subcommand("match", "match two meshes directly and print the correspondence");
   std::string mesh_a, mesh_b, match_config, match_out;
@@ -116,9 +121,7 @@ int run_command_line(int argc, char** argv) {
   match_cmd->add_option("--out", match_out, "also write the result as JSON");
   std::string match_cache;
   bool match_no_cache = false;
-  match_cmd->add_option("--cache", match_cache,
-                        "skeleton cache folder (default: the config's cache_dir; none without --config)");
-  match_cmd->add_flag("--no-cache", match_no_cache, "neither read nor write a skeleton cache");
+  add_cache_options(*match_cmd, match_cache, match_no_cache);
   std::vector<std::string> required_pairs;
   match_cmd->add_option("--require", required_pairs,
                         "feature pair P:Q (feature indices) that every elector must contain (§6)");

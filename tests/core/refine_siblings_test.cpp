@@ -98,23 +98,22 @@ struct SwappedHead {
 TEST(RefineSiblings, BranchLengthsOverturnVotesThatFavourASwap) {
   // Votes that favour a nose/ear swap strongly enough that the directions alone keep it; the
   // branch-length term (the nose is the head's longest tip, an ear under half as long) undoes it.
-  const SwappedHead head(10);
-  const Named& a = head.a;
-  const Named& b = head.b;
-  const std::vector<MatchedPair>& pairs = head.pairs;
-  const std::vector<std::int64_t>& votes = head.votes;
-  const int nose = head.nose;
+  const SwappedHead h(10);
   SiblingRefinementOptions options;
   options.vote_weight = 10.0;
   options.length_weight = 0.0;
-  const SiblingRefinementResult kept = refine_siblings(a.graph, b.graph, pairs, votes, options);
-  EXPECT_EQ(b.names[std::find_if(kept.pairs.begin(), kept.pairs.end(), [&](const MatchedPair& m) {
-                      return m.p == nose;
-                    })->q],
+  const SiblingRefinementResult kept =
+      refine_siblings(h.a.graph, h.b.graph, h.pairs, h.votes, options);
+  EXPECT_EQ(h.b.names[std::find_if(kept.pairs.begin(), kept.pairs.end(), [&](const MatchedPair& m) {
+                        return m.p == h.nose;
+                      })->q],
             "left_ear");
   options.length_weight = 50.0;
-  const SiblingRefinementResult fixed = refine_siblings(a.graph, b.graph, pairs, votes, options);
-  for (const MatchedPair& m : fixed.pairs) EXPECT_EQ(a.names[m.p], b.names[m.q]) << a.names[m.p];
+  const SiblingRefinementResult fixed =
+      refine_siblings(h.a.graph, h.b.graph, h.pairs, h.votes, options);
+  for (const MatchedPair& m : fixed.pairs) {
+    EXPECT_EQ(h.a.names[m.p], h.b.names[m.q]) << h.a.names[m.p];
+  }
   EXPECT_EQ(fixed.pairs_changed, 2);
 }
 
@@ -172,18 +171,13 @@ TEST(RefineSiblings, NeverIntroducesAPairWithoutVotes) {
 
 TEST(RefineSiblings, VoteWeightKeepsAClearVoteWinner) {
   // Strong votes for the swapped answer outweigh the directions when vote_weight is large.
-  const SwappedHead head(100);
-  const Named& a = head.a;
-  const Named& b = head.b;
-  const std::vector<MatchedPair>& pairs = head.pairs;
-  const std::vector<std::int64_t>& votes = head.votes;
+  const SwappedHead h(100);
   SiblingRefinementOptions options;
   options.enabled = true;
   options.vote_weight = 10.0;
-  const SiblingRefinementResult r = refine_siblings(a.graph, b.graph, pairs, votes, options);
-  EXPECT_EQ(r.groups_changed, 0);
+  EXPECT_EQ(refine_siblings(h.a.graph, h.b.graph, h.pairs, h.votes, options).groups_changed, 0);
   options.vote_weight = 0.0;
-  EXPECT_EQ(refine_siblings(a.graph, b.graph, pairs, votes, options).groups_changed, 1);
+  EXPECT_EQ(refine_siblings(h.a.graph, h.b.graph, h.pairs, h.votes, options).groups_changed, 1);
 }
 
 TEST(RefineSiblings, RejectsAMisshapenVoteTable) {
