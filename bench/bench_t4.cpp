@@ -2,7 +2,8 @@
 // t4/exact_value computes RD itself (rotation_distortion, d = 3); t4/decision is what the
 // search does per candidate: test_rotation_distortion on moments prepared once per set, which
 // decides RD <= eps_RD from a threshold comparison without RD. decision_mismatches checks,
-// untimed, that both agree on every sample.
+// untimed, that both agree on every sample. t4/batch/lanes_N: test_rotation_batch at N
+// candidates per vector on runs of 16 candidates sharing one set's moments.
 
 #include <benchmark/benchmark.h>
 

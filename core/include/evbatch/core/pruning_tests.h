@@ -80,10 +80,10 @@ struct RotationTest {
 
 // Decides RD <= epsilon_rd. A degenerate fit (either side's vectors nearly coplanar:
 // det(G) <= tolerance^2 (tr G / 3)^3 for G = sum x x^T) is its own verdict. The decision is
-// exact but rarely needs RD itself: with e1 = sum of A's singular values,
-// RD^2 = ||A||_F^2 - 2 s e1 + 3 (s = sign det A), and e1 is bracketed from the invariants of
-// A^T A (see pruning_tests.cpp); the bracket narrows until it settles the verdict. A reflection
-// costs RD >= sqrt(3).
+// exact but never needs RD itself: with e1 = sum of A's singular values,
+// RD^2 = ||A||_F^2 - 2 s e1 + 3 (s = sign det A), so RD <= eps is a comparison of e1 with a
+// threshold, decided from the invariants of A^T A (internal/rotation_kernel.h); RD is computed
+// only for epsilon_rd = +infinity. A reflection costs RD >= sqrt(3).
 [[nodiscard]] RotationTest test_rotation_distortion(const RotationMoments& moments,
                                                     const Eigen::Vector3d& candidate_p,
                                                     const Eigen::Vector3d& candidate_q,
