@@ -74,9 +74,9 @@ void set_search_counters(benchmark::State& state, const ElectorsSearchResult& se
 }
 
 // Search + greedy voting, the method's cost per pair once the feature graphs exist.
-void search_and_vote(benchmark::State& state, const PairPtr& lazy) {
+void search_and_vote(benchmark::State& state, const PairPtr& lazy,
+                     const ElectorsSearchOptions& search_options = {}) {
   const FeatureGraphPair* pair = &lazy->get();
-  const ElectorsSearchOptions search_options;
   const VotingOptions voting_options;
   ElectorsSearchResult search;
   std::int64_t peak_bytes = 0;
@@ -221,6 +221,19 @@ void register_matching_benchmarks(const BenchEnvironment& environment) {
     registered->Unit(benchmark::kMillisecond);
     // ~25 s per search (27 million electors): once, whatever --benchmark_repetitions says.
     if (pair->name() == "tree/24x24") registered->Iterations(1)->Repetitions(1);
+  }
+  // The non-default T4 fitted to all earlier pairs (t4_all_pairs) on the synthetic paper-size
+  // cases: a looser test on large sets, so the quadruped's tree is ~9x the default's.
+  ElectorsSearchOptions all_pairs;
+  all_pairs.t4_all_pairs = true;
+  for (const PairPtr& pair : cases) {
+    if (pair->name().rfind("quadruped/", 0) != 0 && pair->name().rfind("tree_unrelated/", 0) != 0) {
+      continue;
+    }
+    benchmark::RegisterBenchmark(
+        ("search_vote_t4_all_pairs/" + pair->name()).c_str(),
+        [pair, all_pairs](benchmark::State& s) { search_and_vote(s, pair, all_pairs); })
+        ->Unit(benchmark::kMillisecond);
   }
   for (const PairPtr& pair : cases) {
     const bool wanted = pair->name() == "quadruped/22x23" || pair->name().rfind("real/", 0) == 0;

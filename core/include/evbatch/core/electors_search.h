@@ -35,9 +35,10 @@ struct ElectorsSearchOptions {
   bool allow_mixed_pairs = false;
   double t4_degenerate_tolerance = 1e-6;  // relative singular value below which T4 rejects
   // Fit T4's map A_pq to all earlier pairs of the set (least squares) instead of the last d.
-  // Not the paper's choice (it uses d = 3 for speed); catches switches the last 3 pairs miss.
-  // With T4 on moments (O(1) per candidate for any d) it costs little (README ablation).
-  bool t4_all_pairs = true;
+  // Off: the paper's choice. Measured (README ablation): no better on SMAL or the zoo, and a
+  // looser test on large sets (one candidate moves a k-pair fit by ~1/k), so self-similar
+  // shapes grow far larger trees (synthetic quadruped 22 x 23: 1.79 M nodes against 193 k).
+  bool t4_all_pairs = false;
   // T4 candidates per vector: 0 = AVX2's 4 where the CPU has it, else 2 (AVX-512's 8 measured
   // slower on Zen 4, so only on request); 1, 2, 4 or 8 to force one (narrowed to what the CPU
   // runs). Verdicts, votes and counts are identical at every width.
