@@ -64,6 +64,8 @@ class DepthFirstSearch {
     near_q_.assign(static_cast<std::size_t>(max_depth_ + 1) * Q.size(), {});
     path_.resize(max_depth_);
     prefix_moments_.resize(max_depth_ + 1);
+    window_head_.resize(max_depth_ + 1);
+    window_head_valid_.assign(max_depth_ + 1, 0);
     correct_along_.assign(max_depth_ + 1, 0);
     subtree_weight_.assign(max_depth_ + 1, 0);
     score_along_.assign(max_depth_ + 1, 0);
@@ -137,6 +139,7 @@ class DepthFirstSearch {
     }
     std::fill(subtree_weight_.begin(), subtree_weight_.end(), 0);
     moments_valid_ = 0;
+    std::fill(window_head_valid_.begin(), window_head_valid_.end(), 0);
     // Root state: every pair the kinds allow is available, no path constraint yet.
     Word* root_available = available_.row(0);
     std::fill(root_available, root_available + words_, 0);
@@ -195,6 +198,10 @@ class DepthFirstSearch {
     }
     update_topology(depth, pair, restart_ranks ? -1 : rank);
     moments_valid_ = std::min(moments_valid_, depth);  // path_[depth] changed
+    // The T4 windows whose first d - 1 pairs include path_[depth]: those of depths depth + 2 ..
+    // depth + d.
+    const int last_stale = std::min(max_depth_, depth + options_.t4_pair_count);
+    for (int k = depth + 2; k <= last_stale; ++k) window_head_valid_[k] = 0;
     const bool correct =
         correct_ != nullptr && (*correct_)[static_cast<std::size_t>(pair.p) * Q_.size() + pair.q];
     correct_along_[depth + 1] = correct_along_[depth] + (correct ? 1 : 0);
@@ -367,13 +374,21 @@ class DepthFirstSearch {
     }
   }
 
-  // T4's moments for the node at `depth`: all its pairs, or the last d.
+  // T4's moments for the node at `depth`: all its pairs, or the last d (path_[depth - d, depth)).
+  // Siblings share the window's first d - 1 pairs, so their moments are kept per depth and only
+  // the last pair is added per node (same additions in the same order: identical moments).
   const RotationMoments& t4_moments(int depth) {
     if (options_.t4_all_pairs) return prefix_moments(depth);
-    last_pairs_ = RotationMoments{};
-    for (int i = depth - options_.t4_pair_count; i < depth; ++i) {
-      last_pairs_.add(P_.embedded.col(path_[i].p), Q_.embedded.col(path_[i].q));
+    if (!window_head_valid_[depth]) {
+      RotationMoments& head = window_head_[depth];
+      head = RotationMoments{};
+      for (int i = depth - options_.t4_pair_count; i < depth - 1; ++i) {
+        head.add(P_.embedded.col(path_[i].p), Q_.embedded.col(path_[i].q));
+      }
+      window_head_valid_[depth] = 1;
     }
+    last_pairs_ = window_head_[depth];
+    last_pairs_.add(P_.embedded.col(path_[depth - 1].p), Q_.embedded.col(path_[depth - 1].q));
     return last_pairs_;
   }
 
@@ -450,6 +465,8 @@ class DepthFirstSearch {
   int moments_valid_ = 0;
   RotationMoments
       last_pairs_;  // T4's last d pairs of the node being expanded (used before recursing)
+  std::vector<RotationMoments> window_head_;  // [depth]: moments of path_[depth - d, depth - 1)
+  std::vector<char> window_head_valid_;       // [depth]: window_head_[depth] is up to date
   std::vector<int> correct_along_;
   std::vector<std::int64_t> subtree_weight_;  // [level]: votes of electors below, not yet flushed
   std::vector<std::int64_t> score_along_;     // [level]: best-elector pass, summed votes on path
