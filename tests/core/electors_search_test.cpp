@@ -143,8 +143,10 @@ TEST(ElectorsSearch, DepthFirstEqualsBreadthFirstOnManyConfigurations) {
   const std::vector<std::uint8_t> mask = name_mask(a, b);
   const FeatureGraph t1 = build_feature_graph(testing::make_random_tree(4, 11)).graph;
   const FeatureGraph t2 = build_feature_graph(testing::make_random_tree(5, 12, 1)).graph;
-  std::vector<ElectorsSearchOptions> configurations(11);
+  std::vector<ElectorsSearchOptions> configurations(12);
   configurations[7].t4_all_pairs = true;
+  configurations[11].t4_pair_count = 4;  // a longer T4 window (its first d - 1 pairs are shared)
+  configurations[11].t4_from_level = 5;
   configurations[8].vote_level_power = 2;
   configurations[1].enable_t3 = false;
   configurations[2].enable_t4 = false;
