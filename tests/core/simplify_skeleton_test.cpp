@@ -187,8 +187,8 @@ TEST(SimplifySkeleton, QuadrupedWithSpursAndClusterReachesThreeJunctionsEightTer
   add_arm(&g, head, 1, 0, 4, 0.3);    // nose
   add_arm(&g, head, 0.5, 1, 3, 0.2);  // ears, tips 3 apart (> head radius 1)
   add_arm(&g, head, -0.5, 1, 3, 0.2);
-  // Spurious spur on the spine (length 1 < radius 2).
-  add_arm(&g, 5, 0, 1, 1, 0.2);
+  // Spurious spur on the spine (length 0.5 < prune_ratio 0.5 x radius 2).
+  add_arm(&g, 5, 0, 0.5, 1, 0.2);
   const auto result = simplify_skeleton(g);
   EXPECT_EQ(result.junctions_before, 5);
   EXPECT_EQ(result.branches_pruned, 1);
