@@ -5,7 +5,8 @@
 #
 # Usage: scripts/report-screenshots.sh [RUN_DIR] [PAIR_STEM]
 #   RUN_DIR    an evbatch output folder that holds report/ (default: out/zoo)
-#   PAIR_STEM  pair page to open, e.g. bull__cow (default: the first pair page with wrong pairs)
+#   PAIR_STEM  pair page to open, e.g. bull__cow (default: the first pair page with wrong pairs
+#              and a returned electors-voting pair)
 # Environment: SCREENSHOT_DIR (default docs/report), CHROMIUM (default: chromium).
 # Installs Debian's chromium when missing and running as root.
 set -euo pipefail
@@ -27,7 +28,10 @@ fi
 
 pair=${2:-}
 if [[ -z "$pair" ]]; then
-  pair=$(grep -l 'class="wrong"' "$report"/pairs/*.html 2>/dev/null | sort | head -n1 | xargs -r basename -s .html)
+  # The checks below need both: a wrong pair and a vote-matrix cell of a returned pair (a pair
+  # with no electors has wrong baseline pairs but no chosen cell).
+  pair=$(grep -l 'class="wrong"' "$report"/pairs/*.html 2>/dev/null | xargs -r grep -l 'class="chosen"' |
+    sort | head -n1 | xargs -r basename -s .html)
 fi
 [[ -n "$pair" && -f "$report/pairs/$pair.html" ]] || { echo "report-screenshots: no pair page '$pair'" >&2; exit 1; }
 
