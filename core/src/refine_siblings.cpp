@@ -2,6 +2,7 @@
 
 #include <Eigen/Dense>
 #include <algorithm>
+#include <functional>
 #include <limits>
 #include <stdexcept>
 
@@ -47,14 +48,19 @@ struct Group {
   std::vector<int> slots;  // indices into the pairs list of the group's current pairs
 };
 
-// Exhaustive search for the cheapest injective matching of exactly `count` P nodes; costs must
-// be non-negative (partial sums then never decrease, so a partial sum above the best prunes).
+// Exhaustive search for the cheapest injective matching of exactly `count` P nodes. Cost of a
+// matching = sum of its cells' cost plus, when `pairwise` is given, pairwise(r, c, r2, c2) for each
+// two of its pairs (r, c), (r2, c2) with r2 < r. All terms must be non-negative (partial sums then
+// never decrease, so a partial sum above the best prunes).
 class GroupSearch {
  public:
-  GroupSearch(const Eigen::MatrixXd& cost, const std::vector<std::vector<bool>>& allowed, int count)
+  using Pairwise = std::function<double(int, int, int, int)>;
+  GroupSearch(const Eigen::MatrixXd& cost, const std::vector<std::vector<bool>>& allowed, int count,
+              Pairwise pairwise = nullptr)
       : cost_(cost),
         allowed_(allowed),
         count_(count),
+        pairwise_(std::move(pairwise)),
         used_(cost.cols(), false),
         current_(cost.rows(), -1) {}
 
@@ -64,7 +70,27 @@ class GroupSearch {
   }
   const std::vector<int>& best() const { return best_; }
 
+  // The same cost for a given matching (row -> column or -1), summed in the search's order.
+  double cost_of(const std::vector<int>& matching) const {
+    double total = 0.0;
+    for (int r = 0; r < static_cast<int>(matching.size()); ++r) {
+      if (matching[r] >= 0) {
+        total = total + cost_(r, matching[r]) + pairwise_cost(matching, r, matching[r]);
+      }
+    }
+    return total;
+  }
+
  private:
+  double pairwise_cost(const std::vector<int>& matching, int row, int col) const {
+    if (!pairwise_) return 0.0;
+    double total = 0.0;
+    for (int r2 = 0; r2 < row; ++r2) {
+      if (matching[r2] >= 0) total += pairwise_(row, col, r2, matching[r2]);
+    }
+    return total;
+  }
+
   void visit(int row, int matched, double cost) {
     if (cost >= best_cost_) return;
     if (matched == count_) {
@@ -77,7 +103,7 @@ class GroupSearch {
       if (used_[col] || !allowed_[row][col]) continue;
       used_[col] = true;
       current_[row] = col;
-      visit(row + 1, matched + 1, cost + cost_(row, col));
+      visit(row + 1, matched + 1, cost + cost_(row, col) + pairwise_cost(current_, row, col));
       current_[row] = -1;
       used_[col] = false;
     }
@@ -87,11 +113,36 @@ class GroupSearch {
   const Eigen::MatrixXd& cost_;
   const std::vector<std::vector<bool>>& allowed_;
   int count_;
+  Pairwise pairwise_;
   std::vector<bool> used_;
   std::vector<int> current_;
   std::vector<int> best_;
   double best_cost_ = std::numeric_limits<double>::infinity();
 };
+
+// The matched junction pair nearest to `anchor` on P (by skeletal geodesic; ties: list order),
+// other than the anchor itself; nullptr when there is none.
+const MatchedPair* nearest_other_junction_pair(const FeatureGraph& P, const FeatureGraph& Q,
+                                               const std::vector<MatchedPair>& pairs,
+                                               const MatchedPair& anchor) {
+  const MatchedPair* best = nullptr;
+  double best_length = std::numeric_limits<double>::infinity();
+  for (const MatchedPair& m : pairs) {
+    if (m.p == anchor.p || !P.is_junction(m.p) || !Q.is_junction(m.q)) continue;
+    if (P.path_length(anchor.p, m.p) < best_length) {
+      best_length = P.path_length(anchor.p, m.p);
+      best = &m;
+    }
+  }
+  return best;
+}
+
+// det[s, a, b] of unit vectors: the handedness of two tips a, b about the reference direction s
+// (in [-1, 1]; 0 when any is zero or they are coplanar).
+double handedness(const Eigen::Vector3d& s, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  if (s.norm() == 0.0 || a.norm() == 0.0 || b.norm() == 0.0) return 0.0;
+  return s.normalized().dot(a.normalized().cross(b.normalized()));
+}
 
 }  // namespace
 
@@ -217,11 +268,34 @@ SiblingRefinementResult refine_siblings(const FeatureGraph& P, const FeatureGrap
                            group.q_nodes.begin());
       current[r] = c;
     }
-    double current_cost = 0.0;  // summed in row order, as the search sums
-    for (int r = 0; r < rows; ++r) {
-      if (current[r] >= 0) current_cost += cost(r, current[r]);
+    // Handedness (§4.2's reason for rejecting reflections, applied to one junction's tips): for
+    // two matched tips, the sign of det[s, d_a, d_b] about the direction s to the nearest other
+    // matched junction must agree on both sides; a disagreement costs up to handedness_weight.
+    GroupSearch::Pairwise pairwise;
+    Eigen::MatrixXd turn_p, turn_q;
+    const MatchedPair* reference = options.handedness_weight > 0.0
+                                       ? nearest_other_junction_pair(P, Q, pairs, anchor)
+                                       : nullptr;
+    if (reference != nullptr) {
+      const Eigen::Vector3d sp = xp.col(reference->p) - xp.col(anchor.p);
+      const Eigen::Vector3d sq = xq.col(reference->q) - xq.col(anchor.q);
+      turn_p.resize(rows, rows);
+      turn_q.resize(cols, cols);
+      for (int a = 0; a < rows; ++a)
+        for (int b = 0; b < rows; ++b)
+          turn_p(a, b) = handedness(sp, xp.col(group.p_nodes[a]) - xp.col(anchor.p),
+                                    xp.col(group.p_nodes[b]) - xp.col(anchor.p));
+      for (int a = 0; a < cols; ++a)
+        for (int b = 0; b < cols; ++b)
+          turn_q(a, b) = handedness(sq, xq.col(group.q_nodes[a]) - xq.col(anchor.q),
+                                    xq.col(group.q_nodes[b]) - xq.col(anchor.q));
+      const double weight = options.handedness_weight;
+      pairwise = [&turn_p, &turn_q, weight](int r, int c, int r2, int c2) {
+        return weight * std::max(0.0, -turn_p(r, r2) * turn_q(c, c2));
+      };
     }
-    GroupSearch search(cost, allowed, count);
+    GroupSearch search(cost, allowed, count, pairwise);
+    const double current_cost = search.cost_of(current);
     const double best_cost = search.run();
     if (!(best_cost < current_cost - options.min_improvement) || search.best() == current) continue;
     // Write the new pairs into the group's slots, in slot order and P order.

@@ -180,6 +180,31 @@ TEST(RefineSiblings, VoteWeightKeepsAClearVoteWinner) {
   EXPECT_EQ(refine_siblings(h.a.graph, h.b.graph, h.pairs, h.votes, options).groups_changed, 1);
 }
 
+TEST(RefineSiblings, HandednessOverturnsVotesForALeftRightSwap) {
+  // The votes strongly favour the hind feet swapped; only the handedness term (the sign of
+  // det[spine, d_left, d_right] flips under the swap) is strong enough to undo it.
+  const Named a = quadruped(), b = quadruped();
+  std::vector<MatchedPair> pairs = identity(a, b);
+  const int left = a.index("left_hind_foot"), right = a.index("right_hind_foot");
+  swap_partners(pairs, left, right);
+  std::vector<std::int64_t> votes = uniform_votes(a, b, 10);
+  votes[static_cast<std::size_t>(left) * b.graph.size() + b.index("right_hind_foot")] = 100;
+  votes[static_cast<std::size_t>(right) * b.graph.size() + b.index("left_hind_foot")] = 100;
+  SiblingRefinementOptions options;
+  options.enabled = true;
+  options.handedness_weight = 0.0;
+  const SiblingRefinementResult votes_win = refine_siblings(a.graph, b.graph, pairs, votes, options);
+  EXPECT_EQ(votes_win.groups_changed, 0);
+  options.handedness_weight = 1000.0;
+  const SiblingRefinementResult fixed = refine_siblings(a.graph, b.graph, pairs, votes, options);
+  EXPECT_EQ(fixed.pairs_changed, 2);
+  for (const MatchedPair& m : fixed.pairs) EXPECT_EQ(a.names[m.p], b.names[m.q]) << a.names[m.p];
+  // A correct answer has nothing to fix, however large the weight.
+  const SiblingRefinementResult kept =
+      refine_siblings(a.graph, b.graph, identity(a, b), uniform_votes(a, b, 1), options);
+  EXPECT_EQ(kept.groups_changed, 0);
+}
+
 TEST(RefineSiblings, RejectsAMisshapenVoteTable) {
   const Named a = quadruped(), b = quadruped();
   SiblingRefinementOptions options;

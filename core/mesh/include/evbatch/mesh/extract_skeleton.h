@@ -27,7 +27,8 @@ struct McfSkeletonOptions {
   // Medial attraction weight w_M (CGAL 0.2); used when is_medially_centered. 0.3 since session
   // 4: skeletons nearer the medial axis match far better across species (SMAL_r with
   // prune_ratio 0.5: 0.841 / 0.841 against 0.784 / 0.792, both halves; zoo 0.382 / 0.294 against
-  // 0.261 / 0.221), at 2-3 points within the cow and feline families (README ablation).
+  // 0.261 / 0.221; measured before the refinement's handedness term), at 1-3 points within the
+  // cow and feline families (README ablation).
   double medially_centered_speed_tradeoff = 0.3;
   // Attract the flow to the Voronoi poles so the skeleton is medially centred (CGAL true).
   bool is_medially_centered = true;
