@@ -156,6 +156,10 @@ SiblingRefinementResult refine_siblings(const FeatureGraph& P, const FeatureGrap
   if (options.max_group_size < 1) {
     throw std::invalid_argument("refine_siblings: max_group_size must be >= 1");
   }
+  // The group search prunes on partial sums, so the pairwise handedness cost must not be negative.
+  if (!(options.handedness_weight >= 0.0)) {
+    throw std::invalid_argument("refine_siblings: handedness_weight must be >= 0");
+  }
   SiblingRefinementResult result;
   result.pairs = pairs;
   if (!options.enabled || pairs.size() < 3) return result;

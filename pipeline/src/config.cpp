@@ -194,6 +194,9 @@ RunConfig parse_config(const json& j, const std::string& source, const std::stri
   if (config.matching.refine_siblings.max_group_size < 1) {
     throw ConfigError(source, "/matching/refine_siblings/max_group_size", "must be >= 1");
   }
+  if (!(config.matching.refine_siblings.handedness_weight >= 0.0)) {
+    throw ConfigError(source, "/matching/refine_siblings/handedness_weight", "must be >= 0");
+  }
   if (j.contains("eval")) read_options(j["eval"], source, "/eval", config.eval);
   if (j.contains("report")) read_options(j["report"], source, "/report", config.report);
   return config;

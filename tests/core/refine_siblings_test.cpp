@@ -205,12 +205,16 @@ TEST(RefineSiblings, HandednessOverturnsVotesForALeftRightSwap) {
   EXPECT_EQ(kept.groups_changed, 0);
 }
 
-TEST(RefineSiblings, RejectsAMisshapenVoteTable) {
+TEST(RefineSiblings, RejectsAMisshapenVoteTableAndANegativeHandednessWeight) {
   const Named a = quadruped(), b = quadruped();
   SiblingRefinementOptions options;
   options.enabled = true;
   EXPECT_THROW((void)refine_siblings(a.graph, b.graph, identity(a, b), {1, 2, 3}, options),
                std::invalid_argument);
+  options.handedness_weight = -1.0;  // would break the search's pruning
+  EXPECT_THROW(
+      (void)refine_siblings(a.graph, b.graph, identity(a, b), uniform_votes(a, b, 1), options),
+      std::invalid_argument);
 }
 
 }  // namespace

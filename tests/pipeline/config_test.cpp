@@ -220,6 +220,9 @@ TEST_F(ConfigTest, OutOfRangeSearchOptionsAreConfigErrors) {
   expect_error(
       config_with(kTwoModels, R"(, "matching": {"refine_siblings": {"max_group_size": 0}})"),
       "/matching/refine_siblings/max_group_size", "must be >= 1");
+  expect_error(
+      config_with(kTwoModels, R"(, "matching": {"refine_siblings": {"handedness_weight": -1}})"),
+      "/matching/refine_siblings/handedness_weight", "must be >= 0");
   // In range: loads.
   (void)load_config(
       write_config(config_with(kTwoModels, R"(, "matching": {"search": {"t4_lanes": 8}})")));

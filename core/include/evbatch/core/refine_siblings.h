@@ -47,14 +47,14 @@ struct SiblingRefinementOptions {
   // the hippo family down one pair); +0.005 / +0.006 on SMAL_r, both halves, the zoo up.
   double length_weight = 4.0;
   // Weight of a handedness term: for each two matched tips of a group, the sign of
-  // det[s, d_a, d_b] (unit directions from the junction in the original positions, s towards
-  // the nearest other matched junction) must agree on both sides, else the pair of pairs costs
+  // det[s, d_a, d_b] (unit directions from the junction in the coordinates use_embedding picks,
+  // s towards the nearest other matched junction) must agree on both sides, else the pair of pairs costs
   // handedness_weight * |t_p t_q| (t = that determinant; dimensionless, 0 = off). A left/right
   // swap of two tips flips the sign however the limbs are posed, as long as they do not cross
   // (a cyclic permutation of three keeps every sign: the direction term settles those). Session
   // 4: 4 = the largest of 0.5-32 that lost no family; SMAL_r 0.841 / 0.841 -> 0.857 / 0.857,
   // half A +0.031, half B +0.005, every family up or equal (cow +0.064); the zoo -1 pair.
-  // Half A alone would pick 12 (0.872) at a canine loss of 0.036.
+  // Half A alone would pick 12 (0.872) at a canine loss of 0.036. Must be >= 0 (throws).
   double handedness_weight = 4.0;
   // Group each tip under its nearest *matched* junction rather than its nearest junction, so a
   // spurious unmatched junction near a foot does not take the foot out of every group. SMAL_r:
