@@ -144,6 +144,19 @@ double handedness(const Eigen::Vector3d& s, const Eigen::Vector3d& a, const Eige
   return s.normalized().dot(a.normalized().cross(b.normalized()));
 }
 
+// (a, b) -> handedness of the tips nodes[a], nodes[b] about s, directions from the anchor node.
+Eigen::MatrixXd handedness_table(const Eigen::Matrix3Xd& x, const std::vector<int>& nodes,
+                                 int anchor, const Eigen::Vector3d& s) {
+  const int n = static_cast<int>(nodes.size());
+  Eigen::MatrixXd table(n, n);
+  for (int a = 0; a < n; ++a) {
+    for (int b = 0; b < n; ++b) {
+      table(a, b) = handedness(s, x.col(nodes[a]) - x.col(anchor), x.col(nodes[b]) - x.col(anchor));
+    }
+  }
+  return table;
+}
+
 }  // namespace
 
 SiblingRefinementResult refine_siblings(const FeatureGraph& P, const FeatureGraph& Q,
@@ -281,18 +294,10 @@ SiblingRefinementResult refine_siblings(const FeatureGraph& P, const FeatureGrap
                                        ? nearest_other_junction_pair(P, Q, pairs, anchor)
                                        : nullptr;
     if (reference != nullptr) {
-      const Eigen::Vector3d sp = xp.col(reference->p) - xp.col(anchor.p);
-      const Eigen::Vector3d sq = xq.col(reference->q) - xq.col(anchor.q);
-      turn_p.resize(rows, rows);
-      turn_q.resize(cols, cols);
-      for (int a = 0; a < rows; ++a)
-        for (int b = 0; b < rows; ++b)
-          turn_p(a, b) = handedness(sp, xp.col(group.p_nodes[a]) - xp.col(anchor.p),
-                                    xp.col(group.p_nodes[b]) - xp.col(anchor.p));
-      for (int a = 0; a < cols; ++a)
-        for (int b = 0; b < cols; ++b)
-          turn_q(a, b) = handedness(sq, xq.col(group.q_nodes[a]) - xq.col(anchor.q),
-                                    xq.col(group.q_nodes[b]) - xq.col(anchor.q));
+      turn_p =
+          handedness_table(xp, group.p_nodes, anchor.p, xp.col(reference->p) - xp.col(anchor.p));
+      turn_q =
+          handedness_table(xq, group.q_nodes, anchor.q, xq.col(reference->q) - xq.col(anchor.q));
       const double weight = options.handedness_weight;
       pairwise = [&turn_p, &turn_q, weight](int r, int c, int r2, int c2) {
         return weight * std::max(0.0, -turn_p(r, r2) * turn_q(c, c2));
