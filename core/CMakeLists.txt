@@ -14,6 +14,7 @@ set(EVBATCH_CORE_SOURCES
   src/match_shapes.cpp
   src/refine_siblings.cpp
   src/compatible_skeletons.cpp
+  src/collection_consistency.cpp
 )
 # simplify_skeleton is written in parallel; picked up once present.
 foreach(optional_source src/simplify_skeleton.cpp)

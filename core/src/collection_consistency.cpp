@@ -1,0 +1,109 @@
+#include "evbatch/core/collection_consistency.h"
+
+#include <algorithm>
+#include <numeric>
+#include <stdexcept>
+#include <string>
+
+namespace evbatch {
+
+CorrespondenceCollection::CorrespondenceCollection(std::vector<CollectionModel> models)
+    : models_(std::move(models)) {
+  for (const CollectionModel& m : models_) {
+    if (m.feature_count < 0 || m.junction_count < 0 || m.junction_count > m.feature_count) {
+      throw std::invalid_argument("CorrespondenceCollection: bad feature or junction count");
+    }
+  }
+  map_.assign(models_.size(), std::vector<std::vector<int>>(models_.size()));
+}
+
+bool CorrespondenceCollection::has(int a, int b) const {
+  return a >= 0 && b >= 0 && a < model_count() && b < model_count() && !map_[a][b].empty();
+}
+
+const std::vector<int>& CorrespondenceCollection::map(int a, int b) const { return map_[a][b]; }
+
+void CorrespondenceCollection::add(int a, int b, const std::vector<MatchedPair>& pairs) {
+  if (a < 0 || b < 0 || a >= model_count() || b >= model_count() || a == b) {
+    throw std::invalid_argument("CorrespondenceCollection::add: model index out of range");
+  }
+  if (!map_[a][b].empty()) {
+    throw std::invalid_argument("CorrespondenceCollection::add: models " + std::to_string(a) +
+                                " and " + std::to_string(b) + " already have an answer");
+  }
+  std::vector<int> forward(models_[a].feature_count, -1), backward(models_[b].feature_count, -1);
+  for (const MatchedPair& m : pairs) {
+    if (m.p < 0 || m.q < 0 || m.p >= models_[a].feature_count || m.q >= models_[b].feature_count) {
+      throw std::invalid_argument("CorrespondenceCollection::add: feature index out of range");
+    }
+    if (forward[m.p] >= 0 || backward[m.q] >= 0) {
+      throw std::invalid_argument("CorrespondenceCollection::add: a node is matched twice");
+    }
+    forward[m.p] = m.q;
+    backward[m.q] = m.p;
+  }
+  // A model with no features, or an answer with no pairs, stays "no answer" (nothing to compose).
+  if (pairs.empty()) return;
+  map_[a][b] = std::move(forward);
+  map_[b][a] = std::move(backward);
+}
+
+ConsistentAnswer CorrespondenceCollection::consistent(int a, int b,
+                                                      const CollectionConsistencyOptions& options) const {
+  if (a < 0 || b < 0 || a >= model_count() || b >= model_count() || a == b) {
+    throw std::invalid_argument("CorrespondenceCollection::consistent: model index out of range");
+  }
+  if (options.direct_weight < 0 || options.min_support < 1) {
+    throw std::invalid_argument(
+        "CorrespondenceCollection::consistent: direct_weight must be >= 0 and min_support >= 1");
+  }
+  const int np = models_[a].feature_count, nq = models_[b].feature_count;
+  std::vector<std::int64_t> support(static_cast<std::size_t>(np) * nq, 0);
+  ConsistentAnswer answer;
+  const std::vector<int>& direct = map(a, b);
+  for (int p = 0; p < static_cast<int>(direct.size()); ++p) {
+    if (direct[p] >= 0) support[static_cast<std::size_t>(p) * nq + direct[p]] += options.direct_weight;
+  }
+  for (int c = 0; c < model_count(); ++c) {
+    if (c == a || c == b) continue;
+    const std::vector<int>& to_c = map(a, c);
+    const std::vector<int>& c_to_b = map(c, b);
+    if (to_c.empty() || c_to_b.empty()) continue;
+    for (int p = 0; p < np; ++p) {
+      const int x = to_c[p];
+      if (x < 0 || c_to_b[x] < 0) continue;
+      ++support[static_cast<std::size_t>(p) * nq + c_to_b[x]];
+      ++answer.composed_paths;
+    }
+  }
+  // §5's greedy pass on the support: descending, ties in the fixed pair order of select_by_votes
+  // (junction pairs first, then by p, then q).
+  const int jp = models_[a].junction_count, jq = models_[b].junction_count;
+  std::vector<std::size_t> order;
+  for (int p = 0; p < np; ++p) {
+    for (int q = 0; q < nq; ++q) {
+      const bool same_kind = (p < jp) == (q < jq);
+      const std::size_t cell = static_cast<std::size_t>(p) * nq + q;
+      if (same_kind && support[cell] >= options.min_support) order.push_back(cell);
+    }
+  }
+  const auto junction_pair = [&](std::size_t cell) {
+    return static_cast<int>(cell / nq) < jp && static_cast<int>(cell % nq) < jq;
+  };
+  std::sort(order.begin(), order.end(), [&](std::size_t x, std::size_t y) {
+    if (support[x] != support[y]) return support[x] > support[y];
+    if (junction_pair(x) != junction_pair(y)) return junction_pair(x);
+    return x < y;
+  });
+  std::vector<char> used_p(np, 0), used_q(nq, 0);
+  for (const std::size_t cell : order) {
+    const int p = static_cast<int>(cell / nq), q = static_cast<int>(cell % nq);
+    if (used_p[p] || used_q[q]) continue;
+    used_p[p] = used_q[q] = 1;
+    answer.pairs.push_back({p, q, support[cell]});
+    if (p < static_cast<int>(direct.size()) && direct[p] == q) ++answer.kept;
+  }
+  return answer;
+}
+
+}  // namespace evbatch
