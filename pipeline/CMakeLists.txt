@@ -10,6 +10,7 @@ add_library(evbatch_pipeline STATIC
   src/extract_worker.cpp
   src/model_stage.cpp
   src/pair_stage.cpp
+  src/collection_stage.cpp
   src/batch_run.cpp
   src/tag_command.cpp
   src/shard_plan.cpp

@@ -46,14 +46,21 @@ def analyse(out_dir, method="electors_voting"):
     half = {i: n % 2 for n, i in enumerate(ids)}
     klass = {m["id"]: m["class"] for m in models}
     rows = []
-    pair_dir = os.path.join(out_dir, "pairs")
-    for name in sorted(os.listdir(pair_dir)):
-        d = json.load(open(os.path.join(pair_dir, name)))
-        m = d["methods"].get(method)
-        if not d["scored"] or m is None:
-            continue
-        rows.append({"a": d["a"]["id"], "b": d["b"]["id"], "counts": m["counts"]})
-    result = {"all": pooled(rows), "summary": {k: summary[k] for k in ("precision", "recall")}}
+    method = summary.get("method", method)  # the method behind the run's top-level figures
+    if method == "collection_consistency":
+        for d in json.load(open(os.path.join(out_dir, "collection.json")))["pairs"]:
+            if d["scored"]:
+                rows.append({"a": d["a"], "b": d["b"], "counts": d["counts"]})
+    else:
+        pair_dir = os.path.join(out_dir, "pairs")
+        for name in sorted(os.listdir(pair_dir)):
+            d = json.load(open(os.path.join(pair_dir, name)))
+            m = d["methods"].get(method)
+            if not d["scored"] or m is None:
+                continue
+            rows.append({"a": d["a"]["id"], "b": d["b"]["id"], "counts": m["counts"]})
+    result = {"all": pooled(rows), "method": method,
+              "summary": {k: summary[k] for k in ("precision", "recall")}}
     for h in (0, 1):
         result["half%d" % h] = pooled([p for p in rows if half[p["a"]] == h and half[p["b"]] == h])
     families = sorted(set(klass.values()))
@@ -104,19 +111,21 @@ def main():
             v["name"], a["precision"], a["recall"], r["half0"]["precision"], r["half0"]["recall"],
             r["half1"]["precision"], r["half1"]["recall"]), file=sys.stderr, flush=True)
     lines = ["# Ablation: %s" % base.get("name", args.config), "",
-             "Made by `scripts/ablation.py --config %s --variants %s`. Pooled electors-voting "
-             "precision/recall over all scored pairs; half A / half B: pairs within the models at "
+             "Made by `scripts/ablation.py --config %s --variants %s`. Pooled precision/recall "
+             "over all scored pairs of the run's final answer (the collection stage's when it is on, "
+             "else electors voting's; the next column is electors voting's own, pair by pair); half A / half B: pairs within the models at "
              "even / odd positions in id order (two disjoint halves, neither used for tuning "
              "alone); then the baselines on the same run, and per family (pairs within one class; "
              "pair counts in brackets)." % (args.config, args.variants), "",
-             "| variant | change | precision | recall | half A P/R | half B P/R | best elector P/R | assignment P/R |",
-             "| --- | --- | --- | --- | --- | --- | --- | --- |"]
+             "| variant | change | precision | recall | electors voting P/R | half A P/R | half B P/R | best elector P/R | assignment P/R |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     f3 = lambda x: "%.3f" % x
     for r in results:
         m = r["methods"]
         pr = lambda k: "%s/%s" % (f3(m[k]["precision"] or 0), f3(m[k]["recall"] or 0)) if k in m else "-"
-        lines.append("| %s | %s | %s | %s | %s/%s | %s/%s | %s | %s |" % (
+        lines.append("| %s | %s | %s | %s | %s | %s/%s | %s/%s | %s | %s |" % (
             r["name"], r["description"], f3(r["all"]["precision"]), f3(r["all"]["recall"]),
+            pr("electors_voting"),
             f3(r["half0"]["precision"]), f3(r["half0"]["recall"]), f3(r["half1"]["precision"]),
             f3(r["half1"]["recall"]), pr("best_elector"), pr("assignment")))
     families = sorted(results[0]["families"]) if results else []

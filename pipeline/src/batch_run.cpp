@@ -16,6 +16,7 @@
 #include "evbatch/eval/report.h"
 #include "evbatch/eval/tables.h"
 #include "evbatch/mesh/read_mesh.h"
+#include "evbatch/pipeline/collection_stage.h"
 #include "evbatch/pipeline/file_util.h"
 #include "evbatch/pipeline/model_stage.h"
 #include "evbatch/pipeline/pair_stage.h"
@@ -315,6 +316,7 @@ void PairTotals::add(const PairOutcome& o) {
     match_seconds += o.match_seconds;
   }
   ++matched;
+  answered.push_back({o.a, o.b, o.scored, o.answer});
   electors += o.electors;
   truncated += o.truncated ? 1 : 0;
   if (o.scored) scored.push_back(o.scored_pair);
@@ -353,11 +355,36 @@ RunReport write_run_outputs(const RunConfig& config, const std::string& output_d
     failed_models.push_back({{"id", m.id}, {"stage", m.failed_stage}, {"reason", m.error}});
   }
 
+  // The collection stage: every pair re-chosen from all pairs' answers (deterministic). A
+  // problem there (say, an inconsistent pair file) is reported and leaves the pairwise results.
+  std::vector<eval::ScoredPair> scored = totals.scored;
+  std::string final_method = "electors_voting";
+  double collection_seconds = -1.0;
+  int collection_changed = 0;
+  const fs::path collection_path = out_dir / "collection.json";
+  fs::remove(collection_path);
+  if (config.collection.enabled) {
+    try {
+      const CollectionStageResult collection = run_collection_stage(config, totals);
+      for (eval::ScoredPair& s : scored) {
+        const auto it = collection.counts.find({s.a, s.b});
+        if (it != collection.counts.end()) s.by_method[kCollectionMethod] = it->second;
+      }
+      write_file_atomic(collection_path.string(), collection.file.dump(1) + "\n");
+      final_method = kCollectionMethod;
+      collection_seconds = collection.seconds;
+      collection_changed = collection.pairs_changed;
+    } catch (const std::exception& e) {
+      progress.error(std::string("collection stage: ") + e.what() +
+                     " (summary figures are electors voting's)");
+    }
+  }
+
   // Tables (deterministic).
-  const std::vector<eval::ScoredPair>& scored = totals.scored;
   std::vector<std::string> ids;
   for (const ModelSpec& m : config.models) ids.push_back(m.id);
   std::vector<std::string> methods = {"electors_voting"};
+  if (final_method == kCollectionMethod) methods.insert(methods.begin(), kCollectionMethod);
   if (config.matching.run_best_elector) methods.push_back("best_elector");
   if (config.matching.run_assignment) methods.push_back("assignment");
   std::vector<eval::LevelStats> levels;
@@ -392,8 +419,9 @@ RunReport write_run_outputs(const RunConfig& config, const std::string& output_d
   for (const auto& [key, per_method] : class_counts) {
     for (const auto& [method, counts] : per_method) classes[key][method] = counts_json(counts, class_pairs[key]);
   }
-  const eval::PooledCounts main_counts = eval::pool_counts(scored, "electors_voting");
+  const eval::PooledCounts main_counts = eval::pool_counts(scored, final_method);
   json summary = counts_json(main_counts.counts, main_counts.pairs);
+  summary["method"] = final_method;  // the method behind the top-level figures
   summary["name"] = config.name;
   summary["scored_pairs"] = main_counts.pairs;
   summary["pairs"] = pair_count;
@@ -413,8 +441,13 @@ RunReport write_run_outputs(const RunConfig& config, const std::string& output_d
   const double pairs_wall = figures.timings_seconds.value("pairs_stage_wall", 0.0);
   summary["timings_seconds"]["pairs_per_second"] =
       pairs_wall > 0 ? json((totals.matched - totals.resumed) / pairs_wall) : json(nullptr);
+  if (collection_seconds >= 0.0) {
+    summary["timings_seconds"]["collection_stage"] = collection_seconds;
+    summary["collection_pairs_changed"] = collection_changed;
+  }
   summary["options"] = {{"skeleton", options_to_json(config.skeleton)},
                         {"matching", options_to_json(config.matching)},
+                        {"collection", options_to_json(config.collection)},
                         {"eval", options_to_json(config.eval)},
                         {"report", options_to_json(config.report)}};
   // Staged: the report reads it, and summary.json appears (atomically) only after the report,

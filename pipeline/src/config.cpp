@@ -93,8 +93,8 @@ std::string substitute_stem(std::string text, const std::string& stem) {
 }  // namespace
 
 RunConfig parse_config(const json& j, const std::string& source, const std::string& base_dir) {
-  check_keys(j, {"name", "models", "pairs", "output_dir", "cache_dir", "skeleton", "matching", "eval",
-                 "report"},
+  check_keys(j, {"name", "models", "pairs", "output_dir", "cache_dir", "skeleton", "matching",
+                 "collection", "eval", "report"},
              source, "");
   RunConfig config;
   config.source = source;
@@ -196,6 +196,15 @@ RunConfig parse_config(const json& j, const std::string& source, const std::stri
   }
   if (!(config.matching.refine_siblings.handedness_weight >= 0.0)) {
     throw ConfigError(source, "/matching/refine_siblings/handedness_weight", "must be >= 0");
+  }
+  if (j.contains("collection")) {
+    read_options(j["collection"], source, "/collection", config.collection);
+    if (config.collection.direct_weight < 0) {
+      throw ConfigError(source, "/collection/direct_weight", "must be >= 0");
+    }
+    if (config.collection.min_support < 1) {
+      throw ConfigError(source, "/collection/min_support", "must be >= 1");
+    }
   }
   if (j.contains("eval")) read_options(j["eval"], source, "/eval", config.eval);
   if (j.contains("report")) read_options(j["report"], source, "/report", config.report);

@@ -128,6 +128,12 @@ void describe(V& v, ReportStageOptions& o) {
   v("pair_pages", o.pair_pages);
 }
 template <class V>
+void describe(V& v, CollectionConsistencyOptions& o) {
+  v("enabled", o.enabled);
+  v("direct_weight", o.direct_weight);
+  v("min_support", o.min_support);
+}
+template <class V>
 void describe(V& v, EvalStageOptions& o) {
   v("tau", o.tau);
 }
@@ -254,8 +260,14 @@ void read_options(const json& j, const std::string& source, const std::string& p
   read_any(j, source, path, options);
 }
 
+void read_options(const json& j, const std::string& source, const std::string& path,
+                  CollectionConsistencyOptions& options) {
+  read_any(j, source, path, options);
+}
+
 json options_to_json(const SkeletonStageOptions& options) { return write_any(options); }
 json options_to_json(const ReportStageOptions& options) { return write_any(options); }
+json options_to_json(const CollectionConsistencyOptions& options) { return write_any(options); }
 json options_to_json(const mesh::SkeletonExtractionOptions& options) { return write_any(options); }
 json options_to_json(const MatchingOptions& options) { return write_any(options); }
 json options_to_json(const EvalStageOptions& options) { return write_any(options); }

@@ -139,6 +139,8 @@ PairOutcome match_pair(int sequence, const PreparedModel& a, const PreparedModel
     methods[name] = method;
   };
   add_method("electors_voting", match.electors_voting.pairs);
+  out.answer = {match.electors_voting.pairs, a.features.size(), a.features.junction_count,
+                b.features.size(), b.features.junction_count, a.labels, b.labels};
   if (config.matching.refine_siblings.enabled) {
     methods["electors_voting"]["refine_siblings"] = {
         {"groups", match.refinement.groups},
@@ -212,6 +214,20 @@ bool load_pair_outcome(const std::string& path, const std::string& fingerprint, 
     out.truncated = pair.at("truncated").get<bool>();
     for (const auto& [name, method] : pair.at("methods").items()) {
       if (out.scored) out.scored_pair.by_method[name] = counts_from_json(method.at("counts"));
+    }
+    for (const char* side : {"a", "b"}) {
+      std::vector<std::string>& labels = side[0] == 'a' ? out.answer.labels_a : out.answer.labels_b;
+      int junctions = 0;
+      for (const json& f : pair.at(side).at("features")) {
+        labels.push_back(f.at("label").get<std::string>());
+        junctions += f.at("kind").get<std::string>() == "junction" ? 1 : 0;
+      }
+      (side[0] == 'a' ? out.answer.features_a : out.answer.features_b) = static_cast<int>(labels.size());
+      (side[0] == 'a' ? out.answer.junctions_a : out.answer.junctions_b) = junctions;
+    }
+    for (const json& m : pair.at("methods").at("electors_voting").at("pairs")) {
+      out.answer.pairs.push_back(
+          {m.at("p").get<int>(), m.at("q").get<int>(), m.at("votes").get<std::int64_t>()});
     }
     for (const json& level : pair.at("levels")) {
       out.levels.push_back({level.at("level").get<int>(), level.at("tree_nodes").get<long>(),

@@ -80,7 +80,9 @@ TEST(CollectionConsistency, ComposedPathsNeverPairAJunctionWithATerminal) {
   CorrespondenceCollection c({{3, 1}, {3, 1}, {3, 1}});
   c.add(0, 1, matched({{0, 0}, {1, 1}, {2, 2}}));
   c.add(1, 2, matched({{0, 1}, {1, 0}, {2, 2}}));  // junction 0 of model 1 -> terminal 1 of 2
-  const ConsistentAnswer answer = c.consistent(0, 2);
+  CollectionConsistencyOptions options;
+  options.min_support = 1;
+  const ConsistentAnswer answer = c.consistent(0, 2, options);
   for (const MatchedPair& m : answer.pairs) EXPECT_EQ(m.p == 0, m.q == 0) << m.p << "-" << m.q;
   EXPECT_EQ(pairs_of(answer), (Pairs{{2, 2}}));
 }
@@ -90,9 +92,28 @@ TEST(CollectionConsistency, APairWithoutItsOwnAnswerIsComposed) {
   c.add(0, 1, matched({{0, 0}, {1, 1}}));
   c.add(1, 2, matched({{0, 0}, {1, 1}}));
   EXPECT_FALSE(c.has(0, 2));
-  const ConsistentAnswer answer = c.consistent(0, 2);
+  CollectionConsistencyOptions options;
+  options.min_support = 1;
+  const ConsistentAnswer answer = c.consistent(0, 2, options);
   EXPECT_EQ(pairs_of(answer), (Pairs{{0, 0}, {1, 1}}));
   EXPECT_EQ(answer.kept, 0);
+  // One third model is less support than the default minimum (the direct weight).
+  EXPECT_TRUE(c.consistent(0, 2).pairs.empty());
+}
+
+TEST(CollectionConsistency, PairsBelowTheMinimumSupportAreDropped) {
+  // Model 0's terminal 2 is unmatched in the direct answer (0, 1); three third models map it to
+  // terminal 2 of model 1, which takes min_support 3 to come back, not 4.
+  CorrespondenceCollection c(std::vector<CollectionModel>(5, CollectionModel{3, 1}));
+  const Pairs identity = {{0, 0}, {1, 1}, {2, 2}};
+  c.add(0, 1, matched({{0, 0}, {1, 1}}));
+  for (int a = 0; a < 5; ++a)
+    for (int b = std::max(a + 1, 2); b < 5; ++b) c.add(a, b, matched(identity));
+  CollectionConsistencyOptions options;
+  options.min_support = 3;
+  EXPECT_EQ(pairs_of(c.consistent(0, 1, options)), identity);
+  options.min_support = 4;
+  EXPECT_EQ(pairs_of(c.consistent(0, 1, options)), (Pairs{{0, 0}, {1, 1}}));
 }
 
 TEST(CollectionConsistency, TheOrderOfAddingDoesNotMatter) {

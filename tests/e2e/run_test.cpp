@@ -125,13 +125,26 @@ TEST(E2eRun, SmallZooRunAndCachedRerun) {
     ASSERT_TRUE(summary.at("methods").contains(method)) << method;
     expect_counts_shape(summary.at("methods").at(method), method);
   }
+  // The top-level figures are the collection stage's (on by default), also under methods.
+  ASSERT_EQ(summary.at("method"), "collection_consistency");
+  ASSERT_TRUE(summary.at("methods").contains("collection_consistency"));
   for (const char* key : {"correct", "judged", "returned", "ground_truth", "precision", "recall"}) {
-    EXPECT_EQ(summary.at("methods").at("electors_voting").at(key), summary.at(key)) << key;
+    EXPECT_EQ(summary.at("methods").at("collection_consistency").at(key), summary.at(key)) << key;
   }
   ASSERT_TRUE(summary.at("classes").contains("quadruped|quadruped"))
       << summary.at("classes").dump();
-  EXPECT_EQ(summary.at("classes").at("quadruped|quadruped").at("electors_voting").at("correct"),
+  EXPECT_EQ(summary.at("classes").at("quadruped|quadruped").at("collection_consistency").at("correct"),
             summary.at("correct"));
+  // collection.json: one entry per pair, its counts adding up to the summary's.
+  const json collection = read_json(out / "collection.json");
+  ASSERT_EQ(collection.at("pairs").size(), 3u);
+  long collection_correct = 0, collection_judged = 0;
+  for (const json& entry : collection.at("pairs")) {
+    collection_correct += entry.at("counts").at("correct").get<long>();
+    collection_judged += entry.at("counts").at("judged").get<long>();
+  }
+  EXPECT_EQ(collection_correct, summary.at("correct").get<long>());
+  EXPECT_EQ(collection_judged, summary.at("judged").get<long>());
 
   // One pair file per pair, <A>__<B>.json with A < B, and their counts add up to the summary's.
   const std::set<std::string> pair_files = files_in(out / "pairs");
@@ -150,9 +163,10 @@ TEST(E2eRun, SmallZooRunAndCachedRerun) {
     judged += counts.at("judged").get<long>();
     returned += counts.at("returned").get<long>();
   }
-  EXPECT_EQ(correct, summary.at("correct").get<long>());
-  EXPECT_EQ(judged, summary.at("judged").get<long>());
-  EXPECT_EQ(returned, summary.at("returned").get<long>());
+  const json& pairwise = summary.at("methods").at("electors_voting");
+  EXPECT_EQ(correct, pairwise.at("correct").get<long>());
+  EXPECT_EQ(judged, pairwise.at("judged").get<long>());
+  EXPECT_EQ(returned, pairwise.at("returned").get<long>());
 
   // Tables and per-model exports.
   for (const char* table :

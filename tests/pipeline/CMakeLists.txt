@@ -18,6 +18,9 @@ if(TARGET evbatch::pipeline)
   evbatch_add_test(pipeline_config_test
     SOURCES config_test.cpp
     LIBS evbatch::pipeline)
+  evbatch_add_test(pipeline_collection_stage_test
+    SOURCES collection_stage_test.cpp
+    LIBS evbatch::pipeline)
   evbatch_add_test(pipeline_options_json_test
     SOURCES options_json_test.cpp
     LIBS evbatch::pipeline)

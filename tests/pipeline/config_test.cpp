@@ -207,6 +207,8 @@ TEST_F(ConfigTest, UnknownNestedOptionKey) {
                "/skeleton/mcf/iterations", "unknown key");
   expect_error(config_with(R"([{"id": "a", "mesh": "../meshes/cow.off", "colour": "red"}])"),
                "/models/0/colour", "unknown key");
+  expect_error(config_with(kTwoModels, R"(, "collection": {"weight": 1})"), "/collection/weight",
+               "unknown key");
 }
 
 TEST_F(ConfigTest, OutOfRangeSearchOptionsAreConfigErrors) {
@@ -223,6 +225,10 @@ TEST_F(ConfigTest, OutOfRangeSearchOptionsAreConfigErrors) {
   expect_error(
       config_with(kTwoModels, R"(, "matching": {"refine_siblings": {"handedness_weight": -1}})"),
       "/matching/refine_siblings/handedness_weight", "must be >= 0");
+  expect_error(config_with(kTwoModels, R"(, "collection": {"direct_weight": -1})"),
+               "/collection/direct_weight", "must be >= 0");
+  expect_error(config_with(kTwoModels, R"(, "collection": {"min_support": 0})"),
+               "/collection/min_support", "must be >= 1");
   // In range: loads.
   (void)load_config(
       write_config(config_with(kTwoModels, R"(, "matching": {"search": {"t4_lanes": 8}})")));

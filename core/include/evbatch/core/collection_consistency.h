@@ -22,14 +22,18 @@ namespace evbatch {
 struct CollectionConsistencyOptions {
   // Off is the paper: every pair keeps its own answer.
   bool enabled = true;
-  // alpha: the support the direct answer gives its own pairs, in composed paths. Large values
-  // keep the direct answer (it then only fills in what the direct answer left unmatched).
-  // 4: SMAL_r (32 models, 30 third models per pair) 0.912 / 0.921 with 0, 1, 2, 4 within 0.002
-  // and 8 lower; in a small collection (the zoo: 5 third models per quadruped pair) anything
-  // below 4 lets a few wrong composed answers outvote a right direct one.
-  std::int64_t direct_weight = 4;
-  // Pairs with less support are never returned (>= 1).
-  std::int64_t min_support = 1;
+  // alpha: the support the direct answer gives its own pairs, in composed paths (each third
+  // model that agrees adds 1). Large values keep the direct answer. Session 5, SMAL_r (32 models,
+  // 30 third models per pair): 2 / 4 / 6 / 8 gave 0.907 / 0.911 / 0.907 / 0.902 precision (with
+  // min_support = alpha for 4, 6); run on either half alone (14 third models) 4 gives 0.888 and
+  // 0.921 (2: 0.905, 0.923; 8: 0.845, 0.914); the zoo (5 third models per quadruped pair) needs
+  // >= 4 not to lose precision.
+  int direct_weight = 4;
+  // Pairs with less support are never returned (>= 1). Equal to direct_weight: a pair the direct
+  // answer did not return needs as many agreeing third models as the direct answer counts for
+  // (1 instead: SMAL_r 0.909 vs 0.911, the zoo 0.279 / 0.300 vs 0.306 / 0.237: composed pairs
+  // with little support fill in what the direct answer left out, mostly wrongly).
+  int min_support = 4;
 };
 
 // One model of the collection: its feature nodes, junctions first (FeatureGraph's order).

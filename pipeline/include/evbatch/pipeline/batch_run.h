@@ -68,6 +68,12 @@ struct ModelOutputs {
 // The pair results folded in pair order (the writer's running totals).
 struct PairTotals {
   std::vector<eval::ScoredPair> scored;
+  struct Answered {
+    std::string a, b;  // model ids
+    bool scored = false;
+    PairAnswer answer;
+  };
+  std::vector<Answered> answered;          // ok pairs, in order: the collection stage's input
   std::map<int, eval::LevelStats> levels;  // by level
   nlohmann::json failed_pairs = nlohmann::json::array();
   int matched = 0;

@@ -29,6 +29,9 @@ struct RunConfig {
   std::string cache_dir;   // absolute
   SkeletonStageOptions skeleton;
   MatchingOptions matching;
+  // The collection stage after all pairs (core/collection_consistency.h); not part of a pair's
+  // fingerprint: pair files hold each pair's own answer, the stage re-chooses from all of them.
+  CollectionConsistencyOptions collection;
   EvalStageOptions eval;
   ReportStageOptions report;
 };

@@ -7,6 +7,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "evbatch/core/collection_consistency.h"
 #include "evbatch/core/feature_graph.h"
 #include "evbatch/core/match_shapes.h"
 #include "evbatch/core/simplify_skeleton.h"
@@ -53,11 +54,14 @@ void read_options(const nlohmann::json& json, const std::string& source, const s
                   mesh::SkeletonExtractionOptions& options);
 void read_options(const nlohmann::json& json, const std::string& source, const std::string& path,
                   ReportStageOptions& options);
+void read_options(const nlohmann::json& json, const std::string& source, const std::string& path,
+                  CollectionConsistencyOptions& options);
 
 [[nodiscard]] nlohmann::json options_to_json(const SkeletonStageOptions& options);
 [[nodiscard]] nlohmann::json options_to_json(const mesh::SkeletonExtractionOptions& options);
 [[nodiscard]] nlohmann::json options_to_json(const MatchingOptions& options);
 [[nodiscard]] nlohmann::json options_to_json(const EvalStageOptions& options);
 [[nodiscard]] nlohmann::json options_to_json(const ReportStageOptions& options);
+[[nodiscard]] nlohmann::json options_to_json(const CollectionConsistencyOptions& options);
 
 }  // namespace evbatch::pipeline

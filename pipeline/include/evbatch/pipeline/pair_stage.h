@@ -12,6 +12,14 @@ namespace evbatch::pipeline {
 
 inline const std::vector<std::string> kMethods = {"electors_voting", "best_elector", "assignment"};
 
+// What the collection stage (core/collection_consistency.h) needs of one pair: its electors
+// voting answer and both models' feature counts and labels.
+struct PairAnswer {
+  std::vector<MatchedPair> pairs;  // electors voting's pairs (after refinement)
+  int features_a = 0, junctions_a = 0, features_b = 0, junctions_b = 0;
+  std::vector<std::string> labels_a, labels_b;  // per feature node, "" = unlabelled
+};
+
 struct PairOutcome {
   int sequence = 0;           // position in the run's pair list (the sequencer's key)
   std::string a, b;           // model ids, a < b
@@ -25,6 +33,7 @@ struct PairOutcome {
   double match_seconds = 0.0;
   std::int64_t electors = 0;
   bool truncated = false;
+  PairAnswer answer;          // when ok
 };
 
 // Hash of everything a pair's result depends on: both skeleton keys, landmark files, and the

@@ -1,0 +1,32 @@
+#pragma once
+// The collection stage: after all pairs, each pair's correspondence is re-chosen from the whole
+// collection's electors-voting answers (core/collection_consistency.h) and scored like the
+// pairwise methods. Runs in write_run_outputs, so a single run, a resumed run and a merge of
+// shards give the same result.
+
+#include <map>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <utility>
+
+#include "evbatch/eval/score_pair.h"
+#include "evbatch/pipeline/batch_run.h"
+#include "evbatch/pipeline/config.h"
+
+namespace evbatch::pipeline {
+
+inline const std::string kCollectionMethod = "collection_consistency";
+
+struct CollectionStageResult {
+  std::map<std::pair<std::string, std::string>, eval::MatchCounts> counts;  // scored pairs (a, b)
+  nlohmann::json file;  // collection.json: every pair's consistent answer with verdicts
+  int pairs = 0;
+  int pairs_changed = 0;  // pairs whose answer differs from electors voting's
+  double seconds = 0.0;
+};
+
+// `totals.answered` in pair order; models indexed in config order.
+[[nodiscard]] CollectionStageResult run_collection_stage(const RunConfig& config,
+                                                         const PairTotals& totals);
+
+}  // namespace evbatch::pipeline

@@ -1,0 +1,89 @@
+#include "evbatch/pipeline/collection_stage.h"
+
+#include <algorithm>
+#include <chrono>
+#include <stdexcept>
+
+#include "evbatch/core/collection_consistency.h"
+#include "evbatch/pipeline/options_json.h"
+#include "evbatch/pipeline/pair_stage.h"
+
+namespace evbatch::pipeline {
+using nlohmann::json;
+
+CollectionStageResult run_collection_stage(const RunConfig& config, const PairTotals& totals) {
+  const auto start = std::chrono::steady_clock::now();
+  std::map<std::string, int> index;
+  for (const ModelSpec& m : config.models) index.emplace(m.id, static_cast<int>(index.size()));
+  const auto model_index = [&](const std::string& id) {
+    const auto it = index.find(id);
+    if (it == index.end()) throw std::runtime_error("a pair names model '" + id + "', not in the config");
+    return it->second;
+  };
+  std::vector<CollectionModel> models(config.models.size());
+  for (const PairTotals::Answered& r : totals.answered) {
+    models[model_index(r.a)] = {r.answer.features_a, r.answer.junctions_a};
+    models[model_index(r.b)] = {r.answer.features_b, r.answer.junctions_b};
+  }
+  CorrespondenceCollection collection(models);
+  for (const PairTotals::Answered& r : totals.answered) {
+    try {
+      collection.add(model_index(r.a), model_index(r.b), r.answer.pairs);
+    } catch (const std::invalid_argument& e) {
+      throw std::runtime_error("pair " + r.a + "__" + r.b + ": " + e.what());
+    }
+  }
+
+  CollectionStageResult result;
+  json pairs = json::array();
+  for (const PairTotals::Answered& r : totals.answered) {
+    const ConsistentAnswer answer =
+        collection.consistent(model_index(r.a), model_index(r.b), config.collection);
+    std::vector<std::pair<int, int>> returned;
+    for (const MatchedPair& m : answer.pairs) returned.emplace_back(m.p, m.q);
+    std::vector<std::pair<int, int>> direct;
+    for (const MatchedPair& m : r.answer.pairs) direct.emplace_back(m.p, m.q);
+    std::sort(direct.begin(), direct.end());
+    std::vector<std::pair<int, int>> sorted = returned;
+    std::sort(sorted.begin(), sorted.end());
+    ++result.pairs;
+    result.pairs_changed += sorted != direct ? 1 : 0;
+
+    eval::PairScore score;
+    if (r.scored) score = eval::score_pair(r.answer.labels_a, r.answer.labels_b, returned);
+    json list = json::array();
+    for (std::size_t i = 0; i < answer.pairs.size(); ++i) {
+      const MatchedPair& m = answer.pairs[i];
+      const char* verdict = "not_judged";
+      if (r.scored && score.verdicts[i] == eval::Verdict::kCorrect) verdict = "correct";
+      if (r.scored && score.verdicts[i] == eval::Verdict::kWrong) verdict = "wrong";
+      list.push_back({{"p", m.p},
+                      {"q", m.q},
+                      {"support", m.votes},
+                      {"label_a", r.answer.labels_a.at(m.p)},
+                      {"label_b", r.answer.labels_b.at(m.q)},
+                      {"verdict", verdict}});
+    }
+    json entry = {{"a", r.a},
+                  {"b", r.b},
+                  {"scored", r.scored},
+                  {"kept", answer.kept},
+                  {"composed_paths", answer.composed_paths},
+                  {"pairs", list}};
+    if (r.scored) {
+      entry["counts"] = counts_json(score.counts);
+      result.counts[{r.a, r.b}] = score.counts;
+    }
+    pairs.push_back(std::move(entry));
+  }
+  result.file = {{"format", "evbatch.collection"},
+                 {"version", 1},
+                 {"options", options_to_json(config.collection)},
+                 {"pairs_changed", result.pairs_changed},
+                 {"pairs", std::move(pairs)}};
+  result.seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return result;
+}
+
+}  // namespace evbatch::pipeline

@@ -1,0 +1,79 @@
+#include "evbatch/pipeline/collection_stage.h"
+
+#include <gtest/gtest.h>
+
+namespace evbatch::pipeline {
+namespace {
+
+// Seven labelled models of one junction and three terminals; every answer is right except
+// m0-m1's, which swaps the two ears.
+RunConfig seven_models() {
+  RunConfig config;
+  for (int m = 0; m < 7; ++m) config.models.push_back({"m" + std::to_string(m), "", "", "animal"});
+  return config;
+}
+
+PairTotals seven_answers(bool scored = true) {
+  const std::vector<std::string> labels = {"head_junction", "nose", "left_ear", "right_ear"};
+  PairTotals totals;
+  for (int a = 0; a < 7; ++a) {
+    for (int b = a + 1; b < 7; ++b) {
+      PairTotals::Answered r;
+      r.a = "m" + std::to_string(a);
+      r.b = "m" + std::to_string(b);
+      r.scored = scored;
+      r.answer = {{{0, 0, 10}, {1, 1, 9}, {2, 2, 8}, {3, 3, 7}}, 4, 1, 4, 1, labels, labels};
+      if (a == 0 && b == 1) r.answer.pairs = {{0, 0, 10}, {1, 1, 9}, {2, 3, 8}, {3, 2, 7}};
+      totals.answered.push_back(r);
+    }
+  }
+  return totals;
+}
+
+TEST(CollectionStage, RepairsTheInconsistentPairAndScoresIt) {
+  const CollectionStageResult result = run_collection_stage(seven_models(), seven_answers());
+  EXPECT_EQ(result.pairs, 21);
+  EXPECT_EQ(result.pairs_changed, 1);
+  const eval::MatchCounts& repaired = result.counts.at({"m0", "m1"});
+  EXPECT_EQ(repaired.correct, 4);
+  EXPECT_EQ(repaired.judged, 4);
+  EXPECT_EQ(repaired.ground_truth, 4);
+  EXPECT_EQ(result.counts.at({"m2", "m5"}).correct, 4);
+
+  const nlohmann::json& file = result.file;
+  EXPECT_EQ(file.at("format"), "evbatch.collection");
+  EXPECT_EQ(file.at("pairs_changed"), 1);
+  ASSERT_EQ(file.at("pairs").size(), 21u);
+  const nlohmann::json& first = file.at("pairs").at(0);
+  EXPECT_EQ(first.at("a"), "m0");
+  EXPECT_EQ(first.at("b"), "m1");
+  EXPECT_EQ(first.at("kept"), 2);
+  for (const nlohmann::json& p : first.at("pairs")) {
+    EXPECT_EQ(p.at("verdict"), "correct") << p.dump();
+    EXPECT_EQ(p.at("label_a"), p.at("label_b"));
+  }
+}
+
+TEST(CollectionStage, UnscoredPairsGetAnswersButNoCounts) {
+  const CollectionStageResult result = run_collection_stage(seven_models(), seven_answers(false));
+  EXPECT_TRUE(result.counts.empty());
+  EXPECT_EQ(result.file.at("pairs").at(0).at("pairs").at(2).at("verdict"), "not_judged");
+  EXPECT_FALSE(result.file.at("pairs").at(0).contains("counts"));
+}
+
+TEST(CollectionStage, AModelMissingFromTheConfigIsAnError) {
+  RunConfig config = seven_models();
+  config.models.pop_back();
+  EXPECT_THROW((void)run_collection_stage(config, seven_answers()), std::runtime_error);
+  PairTotals broken = seven_answers();
+  broken.answered[3].answer.pairs.push_back({0, 1, 1});  // node 0 matched twice
+  try {
+    (void)run_collection_stage(seven_models(), broken);
+    ADD_FAILURE() << "no error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("pair m0__m4"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace evbatch::pipeline
