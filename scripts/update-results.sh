@@ -18,7 +18,11 @@ write_results() {  # name config out_dir
     cat "$out/tables/classes.md"; echo
     echo "## Electors per level (summed over pairs; Tables 1 and 2 of the paper)"; echo
     cat "$out/tables/levels.md"; echo
-    echo "## Per pair, electors voting (precision/recall)"; echo
+    if [[ -f $out/tables/pairs_collection_consistency.md ]]; then
+      echo "## Per pair, collection consistency (the final answer; precision/recall)"; echo
+      cat "$out/tables/pairs_collection_consistency.md"; echo
+    fi
+    echo "## Per pair, electors voting on its own (precision/recall)"; echo
     cat "$out/tables/pairs_electors_voting.md"
   } > "$doc"
   echo "wrote $doc"
