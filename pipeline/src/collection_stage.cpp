@@ -1,6 +1,5 @@
 #include "evbatch/pipeline/collection_stage.h"
 
-#include <algorithm>
 #include <chrono>
 #include <stdexcept>
 
@@ -41,28 +40,23 @@ CollectionStageResult run_collection_stage(const RunConfig& config, const PairTo
         collection.consistent(model_index(r.a), model_index(r.b), config.collection);
     std::vector<std::pair<int, int>> returned;
     for (const MatchedPair& m : answer.pairs) returned.emplace_back(m.p, m.q);
-    std::vector<std::pair<int, int>> direct;
-    for (const MatchedPair& m : r.answer.pairs) direct.emplace_back(m.p, m.q);
-    std::sort(direct.begin(), direct.end());
-    std::vector<std::pair<int, int>> sorted = returned;
-    std::sort(sorted.begin(), sorted.end());
+    // Both answers are 1-1, so they are the same set exactly when every pair of each is kept.
+    const std::size_t direct = r.answer.pairs.size();
     ++result.pairs;
-    result.pairs_changed += sorted != direct ? 1 : 0;
+    result.pairs_changed +=
+        static_cast<std::size_t>(answer.kept) == direct && answer.pairs.size() == direct ? 0 : 1;
 
     eval::PairScore score;
     if (r.scored) score = eval::score_pair(r.answer.labels_a, r.answer.labels_b, returned);
     json list = json::array();
     for (std::size_t i = 0; i < answer.pairs.size(); ++i) {
       const MatchedPair& m = answer.pairs[i];
-      const char* verdict = "not_judged";
-      if (r.scored && score.verdicts[i] == eval::Verdict::kCorrect) verdict = "correct";
-      if (r.scored && score.verdicts[i] == eval::Verdict::kWrong) verdict = "wrong";
       list.push_back({{"p", m.p},
                       {"q", m.q},
                       {"support", m.votes},
                       {"label_a", r.answer.labels_a.at(m.p)},
                       {"label_b", r.answer.labels_b.at(m.q)},
-                      {"verdict", verdict}});
+                      {"verdict", r.scored ? verdict_name(score.verdicts[i]) : "not_judged"}});
     }
     json entry = {{"a", r.a},
                   {"b", r.b},

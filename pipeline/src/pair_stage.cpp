@@ -17,15 +17,6 @@ const char* kind_name(FeatureKind kind) {
   return kind == FeatureKind::kJunction ? "junction" : "terminal";
 }
 
-const char* verdict_name(eval::Verdict verdict) {
-  switch (verdict) {
-    case eval::Verdict::kCorrect: return "correct";
-    case eval::Verdict::kWrong: return "wrong";
-    case eval::Verdict::kNotJudged: return "not_judged";
-  }
-  return "";
-}
-
 json features_json(const PreparedModel& m) {
   json out = json::array();
   for (int f = 0; f < m.features.size(); ++f) {
@@ -52,6 +43,15 @@ eval::MatchCounts counts_from_json(const json& j) {
 }
 
 }  // namespace
+
+const char* verdict_name(eval::Verdict verdict) {
+  switch (verdict) {
+    case eval::Verdict::kCorrect: return "correct";
+    case eval::Verdict::kWrong: return "wrong";
+    case eval::Verdict::kNotJudged: return "not_judged";
+  }
+  return "";
+}
 
 json counts_json(const eval::MatchCounts& c) {
   auto ratio = [](std::optional<double> v) { return v ? json(*v) : json(nullptr); };
@@ -215,16 +215,18 @@ bool load_pair_outcome(const std::string& path, const std::string& fingerprint, 
     for (const auto& [name, method] : pair.at("methods").items()) {
       if (out.scored) out.scored_pair.by_method[name] = counts_from_json(method.at("counts"));
     }
-    for (const char* side : {"a", "b"}) {
-      std::vector<std::string>& labels = side[0] == 'a' ? out.answer.labels_a : out.answer.labels_b;
-      int junctions = 0;
-      for (const json& f : pair.at(side).at("features")) {
+    const auto read_side = [](const json& features, std::vector<std::string>& labels,
+                              int& feature_count, int& junction_count) {
+      for (const json& f : features) {
         labels.push_back(f.at("label").get<std::string>());
-        junctions += f.at("kind").get<std::string>() == "junction" ? 1 : 0;
+        junction_count += f.at("kind").get<std::string>() == "junction" ? 1 : 0;
       }
-      (side[0] == 'a' ? out.answer.features_a : out.answer.features_b) = static_cast<int>(labels.size());
-      (side[0] == 'a' ? out.answer.junctions_a : out.answer.junctions_b) = junctions;
-    }
+      feature_count = static_cast<int>(labels.size());
+    };
+    read_side(pair.at("a").at("features"), out.answer.labels_a, out.answer.features_a,
+              out.answer.junctions_a);
+    read_side(pair.at("b").at("features"), out.answer.labels_b, out.answer.features_b,
+              out.answer.junctions_b);
     for (const json& m : pair.at("methods").at("electors_voting").at("pairs")) {
       out.answer.pairs.push_back(
           {m.at("p").get<int>(), m.at("q").get<int>(), m.at("votes").get<std::int64_t>()});

@@ -51,6 +51,9 @@ struct PairOutcome {
 
 [[nodiscard]] std::string pair_file_name(const std::string& a, const std::string& b);
 
+// "correct", "wrong" or "not_judged", as pair files and collection.json write a verdict.
+[[nodiscard]] const char* verdict_name(eval::Verdict verdict);
+
 // Counts and their ratios (null when a denominator is 0), as pair files and summaries hold them.
 [[nodiscard]] nlohmann::json counts_json(const eval::MatchCounts& counts);
 
