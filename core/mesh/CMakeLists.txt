@@ -7,6 +7,7 @@ add_library(evbatch_mesh STATIC
   src/read_mesh.cpp
   src/check_mesh.cpp
   src/repair_mesh.cpp
+  src/remesh_mesh.cpp
   src/extract_skeleton.cpp)
 add_library(evbatch::mesh ALIAS evbatch_mesh)
 target_include_directories(evbatch_mesh PUBLIC
@@ -26,3 +27,12 @@ add_executable(evbatch_skeleton_table tools/skeleton_table.cpp)
 target_link_libraries(evbatch_skeleton_table PRIVATE evbatch::mesh evbatch::core
   nlohmann_json::nlohmann_json)
 target_compile_features(evbatch_skeleton_table PRIVATE cxx_std_17)
+
+# Seeded mesh variants for the robustness benchmark (scripts/robustness, docs/robustness.md).
+add_executable(evbatch_mesh_variant tools/mesh_variant.cpp)
+target_link_libraries(evbatch_mesh_variant PRIVATE evbatch::mesh CGAL::CGAL
+  nlohmann_json::nlohmann_json)
+if(TARGET CGAL::Eigen3_support)
+  target_link_libraries(evbatch_mesh_variant PRIVATE CGAL::Eigen3_support)
+endif()
+target_compile_features(evbatch_mesh_variant PRIVATE cxx_std_17)

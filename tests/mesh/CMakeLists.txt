@@ -1,7 +1,7 @@
 # Mesh module suites (CGAL-backed) and the skeleton simplification unit tests.
 if(TARGET evbatch_mesh)
   evbatch_add_test(evbatch_mesh_test
-    SOURCES read_mesh_test.cpp check_mesh_test.cpp extract_skeleton_test.cpp
+    SOURCES read_mesh_test.cpp check_mesh_test.cpp extract_skeleton_test.cpp repair_mesh_test.cpp
     LIBS evbatch::mesh evbatch::core)
 endif()
 # simplify_skeleton is pure core code; its suite is registered here (tests/core is the lead's).

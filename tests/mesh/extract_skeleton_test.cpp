@@ -58,10 +58,12 @@ TEST(RepairMesh, RejectsOutOfRangeIndex) {
   EXPECT_THROW((void)repair_mesh(mesh, check_mesh(mesh)), MeshError);
 }
 
-// Broken versions of an elongated ellipsoid: each is wrapped and still gives a skeleton.
+// Broken versions of an elongated ellipsoid: each is repaired (holes filled, mended on its own
+// surface, or wrapped: `action`) and still gives a skeleton.
 struct BrokenCase {
   const char* name;
   TriangleMesh mesh;
+  const char* action;
 };
 
 std::vector<BrokenCase> broken_cases() {
@@ -70,19 +72,19 @@ std::vector<BrokenCase> broken_cases() {
   {
     TriangleMesh m = base;
     m.triangles.pop_back();
-    cases.push_back({"boundary", m});
+    cases.push_back({"boundary", m, "filled"});
   }
   {
     TriangleMesh m = base;
     m.triangles.push_back({m.triangles[5][0], m.triangles[5][0], m.triangles[5][1]});
-    cases.push_back({"degenerate", m});
+    cases.push_back({"degenerate", m, "mended"});
   }
   {
     TriangleMesh m = base;
     m.vertices.emplace_back(0, 0, 3);
     m.triangles.push_back(
         {m.triangles[20][0], m.triangles[20][1], static_cast<int>(m.vertices.size()) - 1});
-    cases.push_back({"non-manifold edge", m});
+    cases.push_back({"non-manifold edge", m, "wrapped"});  // the fin is too large to drop
   }
   {
     TriangleMesh m = base;
@@ -99,23 +101,24 @@ std::vector<BrokenCase> broken_cases() {
         if (v == corner) v = tip;
       }
     }
-    cases.push_back({"non-manifold vertex", m});
+    cases.push_back({"non-manifold vertex", m, "wrapped"});  // so is the glued part
   }
   {
     TriangleMesh m = base;
     append(&m, tetrahedron(10, 0, 0));
-    cases.push_back({"two components", m});
+    cases.push_back({"two components", m, "wrapped"});
   }
   return cases;
 }
 
-TEST(ExtractSkeleton, BrokenMeshesAreWrappedAndSkeletonised) {
+TEST(ExtractSkeleton, BrokenMeshesAreRepairedAndSkeletonised) {
   for (const auto& broken : broken_cases()) {
     SCOPED_TRACE(broken.name);
     const MeshCheck check = check_mesh(broken.mesh);
     EXPECT_FALSE(check.closed_manifold_single_component());
     const SkeletonExtractionResult result = extract_skeleton(broken.mesh, {});
-    EXPECT_TRUE(result.wrapped);
+    EXPECT_EQ(result.repair.action, broken.action) << result.repair.reason;
+    EXPECT_EQ(result.wrapped, std::string(broken.action) == "wrapped");
     EXPECT_FALSE(result.wrap_reason.empty());
     EXPECT_GT(result.skeleton.node_count(), 0);
     EXPECT_NO_THROW(result.skeleton.validate());
@@ -127,7 +130,11 @@ TEST(ExtractSkeleton, EllipsoidGivesAPathAlongTheLongAxis) {
   const TriangleMesh mesh = ellipsoid(3, 1, 1, 24, 32);
   const SkeletonExtractionResult result = extract_skeleton(mesh, {});
   EXPECT_FALSE(result.wrapped);
-  EXPECT_EQ(result.skeletonised_vertices, static_cast<int>(mesh.vertices.size()));
+  EXPECT_EQ(result.repair.action, "none");
+  // MCF sees the remeshed surface; every input vertex still maps to a node.
+  EXPECT_TRUE(result.remesh.remeshed) << result.remesh.note;
+  EXPECT_EQ(result.remesh.vertices_before, static_cast<int>(mesh.vertices.size()));
+  EXPECT_EQ(result.skeletonised_vertices, result.remesh.vertices_after);
   ASSERT_GT(result.skeleton.node_count(), 2);
   expect_vertex_partition(result.skeleton, static_cast<int>(mesh.vertices.size()));
   int components = 0;

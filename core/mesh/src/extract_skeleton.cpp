@@ -67,7 +67,7 @@ SkeletonExtractionResult extract_skeleton(const TriangleMesh& input,
   SkeletonExtractionResult result;
   result.input_check = check_mesh(input);
 
-  // 1. Repair: pass clean meshes through, wrap the rest.
+  // 1. Repair by defect (pass, fill holes, wrap), then remesh to the fixed vertex budget.
   auto start = std::chrono::steady_clock::now();
   RepairResult repair = repair_mesh(input, result.input_check, options.repair);
   Mesh mesh;
@@ -80,23 +80,26 @@ SkeletonExtractionResult extract_skeleton(const TriangleMesh& input,
     forced.always_wrap = true;
     repair = repair_mesh(input, result.input_check, forced);
     repair.reason = "halfedge construction failed";
-    if (!build_surface_mesh(repair.mesh, &mesh)) {
-      throw MeshError("<mesh>",
-                      "extract_skeleton: alpha wrap output is not an oriented 2-manifold");
-    }
   }
+  RemeshResult remesh = remesh_mesh(repair.mesh, options.remesh);
+  if (!build_surface_mesh(remesh.mesh, &mesh)) {
+    throw MeshError("<mesh>", "extract_skeleton: repaired mesh is not an oriented 2-manifold");
+  }
+  const TriangleMesh& skeletonised = remesh.mesh;
+  // Input vertex v is skeletonised vertex v when neither repair nor remeshing rebuilt the surface
+  // (hole filling only appends vertices).
+  const bool input_vertices_kept = repair.input_vertices_kept && !remesh.remeshed;
   result.wrapped = repair.wrapped;
   result.wrap_reason = repair.reason;
-  result.skeletonised_vertices = static_cast<int>(repair.mesh.vertices.size());
-  result.skeletonised_triangles = static_cast<int>(repair.mesh.triangles.size());
+  result.skeletonised_vertices = static_cast<int>(skeletonised.vertices.size());
+  result.skeletonised_triangles = static_cast<int>(skeletonised.triangles.size());
   result.repair_seconds = seconds_since(start);
 
   // 2. Mean curvature flow skeleton.
   start = std::chrono::steady_clock::now();
   Skeleton skeleton;
   {
-    const MeshCheck skeletonised_check =
-        repair.wrapped ? check_mesh(repair.mesh) : result.input_check;
+    const MeshCheck skeletonised_check = check_mesh(skeletonised);
     const McfSkeletonOptions& mcf = options.mcf;
     Skeletonization skeletonizer(mesh);
     skeletonizer.set_max_triangle_angle(mcf.max_triangle_angle_degrees * CGAL_PI / 180.0);
@@ -119,7 +122,7 @@ SkeletonExtractionResult extract_skeleton(const TriangleMesh& input,
   start = std::chrono::steady_clock::now();
   SkeletonGraph& graph = result.skeleton;
   graph.nodes.resize(node_count);
-  std::vector<int> owner(repair.mesh.vertices.size(), -1);  // skeletonised vertex -> node
+  std::vector<int> owner(skeletonised.vertices.size(), -1);  // skeletonised vertex -> node
   for (int i = 0; i < node_count; ++i) {
     const auto& vertex = skeleton[static_cast<Skeleton::vertex_descriptor>(i)];
     graph.nodes[i].position = Eigen::Vector3d(vertex.point.x(), vertex.point.y(), vertex.point.z());
@@ -141,7 +144,7 @@ SkeletonExtractionResult extract_skeleton(const TriangleMesh& input,
     if (owner[v] >= 0) continue;
     double best = std::numeric_limits<double>::infinity();
     for (int i = 0; i < node_count; ++i) {
-      const double d = (graph.nodes[i].position - repair.mesh.vertices[v]).squaredNorm();
+      const double d = (graph.nodes[i].position - skeletonised.vertices[v]).squaredNorm();
       if (d < best) {
         best = d;
         owner[v] = i;
@@ -149,26 +152,29 @@ SkeletonExtractionResult extract_skeleton(const TriangleMesh& input,
     }
   }
 
-  // 4. Input vertices per node. Wrapped: each input vertex goes to the node of the wrap vertex
-  //    that is the nearest corner of the wrap triangle closest to it.
+  // 4. Input vertices per node. On a rebuilt surface (wrapped or remeshed), each input vertex
+  //    goes to the node of the skeletonised vertex that is the nearest corner of the skeletonised
+  //    triangle closest to it.
   graph.node_vertices.assign(node_count, {});
-  if (!repair.wrapped) {
-    for (std::size_t v = 0; v < owner.size(); ++v) graph.node_vertices[owner[v]].push_back(int(v));
+  if (input_vertices_kept) {
+    for (std::size_t v = 0; v < input.vertices.size(); ++v) {
+      graph.node_vertices[owner[v]].push_back(static_cast<int>(v));
+    }
   } else {
     std::vector<int> wrap_triangle_index;
     const std::vector<Triangle> wrap_triangles =
-        non_degenerate_triangles(repair.mesh, &wrap_triangle_index);
+        non_degenerate_triangles(skeletonised, &wrap_triangle_index);
     Tree wrap_tree(wrap_triangles.cbegin(), wrap_triangles.cend());
     wrap_tree.accelerate_distance_queries();
     for (std::size_t v = 0; v < input.vertices.size(); ++v) {
       const Eigen::Vector3d& p = input.vertices[v];
       const auto closest = wrap_tree.closest_point_and_primitive(to_point(p));
       const auto& tri =
-          repair.mesh.triangles[wrap_triangle_index[closest.second - wrap_triangles.cbegin()]];
+          skeletonised.triangles[wrap_triangle_index[closest.second - wrap_triangles.cbegin()]];
       int nearest_corner = tri[0];
       for (int k = 1; k < 3; ++k) {
-        if ((repair.mesh.vertices[tri[k]] - p).squaredNorm() <
-            (repair.mesh.vertices[nearest_corner] - p).squaredNorm()) {
+        if ((skeletonised.vertices[tri[k]] - p).squaredNorm() <
+            (skeletonised.vertices[nearest_corner] - p).squaredNorm()) {
           nearest_corner = tri[k];
         }
       }
@@ -188,6 +194,10 @@ SkeletonExtractionResult extract_skeleton(const TriangleMesh& input,
   }
   result.radius_seconds = seconds_since(start);
   graph.validate();
+  repair.mesh = {};
+  result.repair = std::move(repair);
+  remesh.mesh = {};
+  result.remesh = std::move(remesh);
   return result;
 }
 

@@ -1,11 +1,22 @@
 #include "evbatch/mesh/repair_mesh.h"
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Polygon_mesh_processing/border.h>
 #include <CGAL/Polygon_mesh_processing/connected_components.h>
+#include <CGAL/Polygon_mesh_processing/measure.h>
+#include <CGAL/Polygon_mesh_processing/orient_polygon_soup.h>
+#include <CGAL/Polygon_mesh_processing/polygon_soup_to_polygon_mesh.h>
+#include <CGAL/Polygon_mesh_processing/repair_polygon_soup.h>
+#include <CGAL/Polygon_mesh_processing/triangulate_hole.h>
 #include <CGAL/Surface_mesh.h>
 #include <CGAL/alpha_wrap_3.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <map>
+#include <numeric>
+#include <stdexcept>
 
 namespace evbatch::mesh {
 namespace {
@@ -13,6 +24,7 @@ namespace {
 using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
 using Point = Kernel::Point_3;
 using Mesh = CGAL::Surface_mesh<Point>;
+namespace PMP = CGAL::Polygon_mesh_processing;
 
 std::string join(const std::vector<std::string>& parts) {
   std::string out;
@@ -20,7 +32,183 @@ std::string join(const std::vector<std::string>& parts) {
   return out;
 }
 
+// Halfedge mesh with the soup's vertex indices; false when a face cannot be added.
+bool build_surface_mesh(const TriangleMesh& soup, Mesh* mesh) {
+  mesh->clear();
+  mesh->reserve(soup.vertices.size(), soup.triangles.size() * 3 / 2, soup.triangles.size());
+  for (const auto& p : soup.vertices) mesh->add_vertex(Point(p.x(), p.y(), p.z()));
+  for (const auto& t : soup.triangles) {
+    const auto f = mesh->add_face(Mesh::Vertex_index(t[0]), Mesh::Vertex_index(t[1]),
+                                  Mesh::Vertex_index(t[2]));
+    if (f == Mesh::null_face()) return false;
+  }
+  return true;
+}
+
+// Vertices in index order and triangles in face order (no garbage: nothing was removed).
+TriangleMesh to_triangle_mesh(const Mesh& mesh) {
+  TriangleMesh out;
+  out.vertices.reserve(mesh.number_of_vertices());
+  for (Mesh::Vertex_index v : mesh.vertices()) {
+    const Point& p = mesh.point(v);
+    out.vertices.emplace_back(p.x(), p.y(), p.z());
+  }
+  out.triangles.reserve(mesh.number_of_faces());
+  for (Mesh::Face_index f : mesh.faces()) {
+    std::array<int, 3> tri{};
+    int k = 0;
+    for (Mesh::Vertex_index v : CGAL::vertices_around_face(mesh.halfedge(f), mesh)) {
+      if (k < 3) tri[k] = static_cast<int>(v.idx());
+      ++k;
+    }
+    if (k != 3) throw MeshError("<mesh>", "repair_mesh: a face with " + std::to_string(k) + " corners");
+    out.triangles.push_back(tri);
+  }
+  return out;
+}
+
+// Lengths of the boundary loops of a soup: connected pieces of its one-triangle edges.
+std::vector<double> boundary_loop_lengths(const TriangleMesh& soup) {
+  std::map<std::pair<int, int>, int> uses;
+  for (const auto& t : soup.triangles) {
+    for (int k = 0; k < 3; ++k) {
+      const int a = t[k], b = t[(k + 1) % 3];
+      if (a != b) ++uses[{std::min(a, b), std::max(a, b)}];
+    }
+  }
+  std::vector<int> parent(soup.vertices.size());
+  std::iota(parent.begin(), parent.end(), 0);
+  auto find = [&](int v) {
+    while (parent[v] != v) v = parent[v] = parent[parent[v]];
+    return v;
+  };
+  std::vector<std::pair<int, int>> edges;
+  for (const auto& [edge, count] : uses) {
+    if (count != 1) continue;
+    edges.push_back(edge);
+    parent[find(edge.first)] = find(edge.second);
+  }
+  std::map<int, double> length_of_root;
+  for (const auto& [a, b] : edges) {
+    length_of_root[find(a)] += (soup.vertices[a] - soup.vertices[b]).norm();
+  }
+  std::vector<double> lengths;
+  for (const auto& [root, length] : length_of_root) lengths.push_back(length);
+  return lengths;
+}
+
+// The soup mended into a halfedge mesh by CGAL's soup repair (merged duplicate points, removed
+// degenerate and duplicate triangles) and orientation (non-manifold edges and vertices are cut
+// apart, which leaves small holes); false when it still is not a polygon mesh.
+bool mend_soup(const TriangleMesh& soup, Mesh* mesh) {
+  std::vector<Point> points;
+  points.reserve(soup.vertices.size());
+  for (const auto& p : soup.vertices) points.emplace_back(p.x(), p.y(), p.z());
+  std::vector<std::vector<std::size_t>> polygons;
+  polygons.reserve(soup.triangles.size());
+  for (const auto& t : soup.triangles) {
+    polygons.push_back({static_cast<std::size_t>(t[0]), static_cast<std::size_t>(t[1]),
+                        static_cast<std::size_t>(t[2])});
+  }
+  PMP::repair_polygon_soup(points, polygons);
+  PMP::orient_polygon_soup(points, polygons);
+  if (polygons.empty() || !PMP::is_polygon_soup_a_polygon_mesh(polygons)) return false;
+  mesh->clear();
+  PMP::polygon_soup_to_polygon_mesh(points, polygons, *mesh);
+  return mesh->number_of_faces() > 0;
+}
+
+// Drops every piece but the largest (by area) when the others hold at most `max_share` of the
+// area together; returns how many were dropped, or -1 when they hold more (mesh untouched).
+int drop_small_pieces(Mesh* mesh, double max_share) {
+  auto component = mesh->add_property_map<Mesh::Face_index, std::size_t>("f:piece", 0).first;
+  const std::size_t pieces = PMP::connected_components(*mesh, component);
+  if (pieces <= 1) {
+    mesh->remove_property_map(component);
+    return 0;
+  }
+  std::vector<double> area(pieces, 0.0);
+  double total = 0.0;
+  for (Mesh::Face_index f : mesh->faces()) {
+    const double a = CGAL::to_double(PMP::face_area(f, *mesh));
+    area[component[f]] += a;
+    total += a;
+  }
+  const double largest = *std::max_element(area.begin(), area.end());
+  mesh->remove_property_map(component);
+  if (total - largest > max_share * total) return -1;
+  PMP::keep_largest_connected_components(*mesh, 1);  // largest by faces: the body
+  return static_cast<int>(pieces) - 1;
+}
+
+// Fills every hole of the mesh on its own surface when the longest is at most `max_length`.
+// Returns "" on success, else why not (result untouched but for the hole figures). With `mend`,
+// the soup goes through mend_soup and drop_small_pieces first (vertex indices change); without,
+// it must be an oriented manifold already (indices kept, new ones appended).
+std::string fill_small_holes(const TriangleMesh& soup, bool mend, const RepairOptions& options,
+                             double max_length, RepairResult* result) {
+  Mesh mesh;
+  if (!(mend ? mend_soup(soup, &mesh) : build_surface_mesh(soup, &mesh))) {
+    return "the soup could not be mended";
+  }
+  if (mend) {
+    const int dropped = drop_small_pieces(&mesh, options.max_dropped_area_share);
+    if (dropped < 0) return "mending cut off pieces too large to drop";
+    if (dropped > 0) mesh.collect_garbage();
+    result->pieces_dropped = dropped;
+  }
+  std::vector<Mesh::Halfedge_index> loops;
+  PMP::extract_boundary_cycles(mesh, std::back_inserter(loops));
+  result->holes = static_cast<int>(loops.size());
+  for (Mesh::Halfedge_index h : loops) {
+    double length = 0.0;
+    for (Mesh::Halfedge_index e : CGAL::halfedges_around_face(h, mesh)) {
+      length += std::sqrt(CGAL::to_double(
+          CGAL::squared_distance(mesh.point(mesh.source(e)), mesh.point(mesh.target(e)))));
+    }
+    result->largest_hole_boundary = std::max(result->largest_hole_boundary, length);
+  }
+  if (result->largest_hole_boundary > max_length) return "a hole is too large to fill";
+  for (Mesh::Halfedge_index h : loops) {
+    std::vector<Mesh::Face_index> faces;
+    std::vector<Mesh::Vertex_index> vertices;
+    if (options.fair_holes) {
+      // A failed fairing leaves the refined triangulation in place, which still closes the hole.
+      (void)PMP::triangulate_refine_and_fair_hole(mesh, h, std::back_inserter(faces),
+                                                  std::back_inserter(vertices));
+    } else {
+      PMP::triangulate_and_refine_hole(mesh, h, std::back_inserter(faces),
+                                       std::back_inserter(vertices));
+    }
+    if (!faces.empty()) ++result->holes_filled;
+  }
+  result->mesh = to_triangle_mesh(mesh);
+  return "";
+}
+
 }  // namespace
+
+void RepairOptions::validate() const {
+  auto positive = [](double value, const char* field) {
+    if (!(value > 0.0) || !std::isfinite(value)) {
+      throw std::invalid_argument(std::string(field) + " must be a finite number > 0");
+    }
+  };
+  positive(max_hole_boundary_relative, "max_hole_boundary_relative");
+  positive(alpha_relative, "alpha_relative");
+  positive(min_alpha_relative, "min_alpha_relative");
+  positive(offset_relative, "offset_relative");
+  if (!(max_dropped_area_share >= 0.0) || !(max_dropped_area_share < 1.0)) {
+    throw std::invalid_argument("max_dropped_area_share must be in [0, 1)");
+  }
+  if (!(alpha_hole_factor >= 0.0) || !std::isfinite(alpha_hole_factor)) {
+    throw std::invalid_argument("alpha_hole_factor must be a finite number >= 0");
+  }
+  if (min_alpha_relative > alpha_relative) {
+    throw std::invalid_argument(
+        "min_alpha_relative (the coarsest alpha) must be <= alpha_relative (the finest)");
+  }
+}
 
 RepairResult repair_mesh(const TriangleMesh& mesh, const MeshCheck& check,
                          const RepairOptions& options) {
@@ -33,23 +221,75 @@ RepairResult repair_mesh(const TriangleMesh& mesh, const MeshCheck& check,
   for (const auto& p : mesh.vertices) {
     if (!p.allFinite()) throw MeshError(source, "repair_mesh: NaN or infinite vertex coordinate");
   }
-  if (!(options.alpha_relative > 0.0) || !(options.offset_relative > 0.0)) {
-    throw MeshError(source, "repair_mesh: alpha_relative and offset_relative must be positive");
+  try {
+    options.validate();
+  } catch (const std::invalid_argument& e) {
+    throw MeshError(source, std::string("repair_mesh: ") + e.what());
   }
+  auto finish = [&](RepairResult& result) {
+    result.seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  };
 
   RepairResult result;
   const bool clean = check.closed_manifold_single_component();
   if (clean && !options.always_wrap) {
+    result.input_vertices_kept = true;
     result.mesh = mesh;
     result.reason = "clean closed manifold";
-    result.seconds =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    finish(result);
     return result;
   }
-  result.wrapped = true;
-  result.reason = clean ? "always_wrap requested" : join(check.problems());
   if (check.bbox_diagonal <= 0.0) throw MeshError(source, "repair_mesh: zero-size bounding box");
-  result.alpha = check.bbox_diagonal / options.alpha_relative;
+  result.reason = clean ? "always_wrap requested" : join(check.problems());
+
+  // One component: mend it on its own surface. Holes only: fill them, vertex indices kept.
+  // Local defects (non-manifold spots, flipped, degenerate or duplicate triangles, unreferenced
+  // vertices): CGAL's soup repair and orientation first, then fill what that opened.
+  const bool holes_only = !clean && check.boundary_edges > 0 && check.components == 1 &&
+                          check.non_manifold_edges == 0 && check.non_manifold_vertices == 0 &&
+                          check.inconsistently_oriented_edges == 0 &&
+                          check.degenerate_triangles == 0 && check.duplicate_triangles == 0 &&
+                          check.isolated_vertices == 0;
+  if (!clean && check.components == 1 && options.fill_holes && !options.always_wrap) {
+    RepairResult filled = result;
+    const bool mend = !holes_only;
+    const std::string failure = fill_small_holes(
+        mesh, mend, options, options.max_hole_boundary_relative * check.bbox_diagonal, &filled);
+    if (failure.empty()) {
+      if (check_mesh(filled.mesh).closed_manifold_single_component()) {
+        filled.action = mend ? "mended" : "filled";
+        filled.input_vertices_kept = !mend;
+        finish(filled);
+        return filled;
+      }
+      result.reason += mend ? "; mending left defects" : "; hole filling left defects";
+    } else {
+      result.reason += "; " + failure;
+    }
+    result.holes = filled.holes;
+    result.largest_hole_boundary = filled.largest_hole_boundary;
+  }
+
+  // Wrap, at the finest alpha that keeps the ball out of the holes left open.
+  result.action = "wrapped";
+  result.wrapped = true;
+  result.input_vertices_kept = false;
+  const double finest = check.bbox_diagonal / options.alpha_relative;
+  const double coarsest = check.bbox_diagonal / options.min_alpha_relative;
+  result.alpha = finest;
+  result.alpha_rule = "finest";
+  if (check.components == 1 && check.boundary_edges > 0) {
+    const std::vector<double> loops = boundary_loop_lengths(mesh);
+    const double largest = loops.empty() ? 0.0 : *std::max_element(loops.begin(), loops.end());
+    if (result.holes == 0) result.holes = static_cast<int>(loops.size());
+    result.largest_hole_boundary = std::max(result.largest_hole_boundary, largest);
+    const double hole_alpha = options.alpha_hole_factor * largest / (2.0 * CGAL_PI);
+    if (hole_alpha > result.alpha) {
+      result.alpha = std::min(hole_alpha, coarsest);
+      result.alpha_rule = hole_alpha > coarsest ? "coarsest" : "open_hole";
+    }
+  }
   result.offset = check.bbox_diagonal / options.offset_relative;
 
   std::vector<Point> points;
@@ -68,31 +308,15 @@ RepairResult repair_mesh(const TriangleMesh& mesh, const MeshCheck& check,
                     "repair_mesh: alpha wrap produced an empty mesh (all triangles degenerate?)");
   }
   // MCF needs one component; interior pieces (eyes, teeth) can wrap separately.
-  const std::size_t before = CGAL::Polygon_mesh_processing::connected_components(
+  const std::size_t before = PMP::connected_components(
       wrap, wrap.add_property_map<Mesh::Face_index, std::size_t>("f:cc", 0).first);
   if (before > 1) {
-    CGAL::Polygon_mesh_processing::keep_largest_connected_components(wrap, 1);
+    PMP::keep_largest_connected_components(wrap, 1);
     wrap.collect_garbage();
     result.wrap_components_dropped = static_cast<int>(before) - 1;
   }
-
-  result.mesh.vertices.reserve(wrap.number_of_vertices());
-  for (Mesh::Vertex_index v : wrap.vertices()) {
-    const Point& p = wrap.point(v);
-    result.mesh.vertices.emplace_back(p.x(), p.y(), p.z());
-  }
-  result.mesh.triangles.reserve(wrap.number_of_faces());
-  for (Mesh::Face_index f : wrap.faces()) {
-    std::array<int, 3> tri{};
-    int k = 0;
-    for (Mesh::Vertex_index v : CGAL::vertices_around_face(wrap.halfedge(f), wrap)) {
-      if (k < 3) tri[k] = static_cast<int>(v.idx());
-      ++k;
-    }
-    if (k != 3) throw MeshError(source, "repair_mesh: alpha wrap produced a non-triangle face");
-    result.mesh.triangles.push_back(tri);
-  }
-  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  result.mesh = to_triangle_mesh(wrap);
+  finish(result);
   return result;
 }
 

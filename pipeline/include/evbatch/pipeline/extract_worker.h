@@ -15,7 +15,7 @@ namespace evbatch::pipeline {
 inline constexpr const char* kExtractWorkerCommand = "__extract-skeleton";
 // 2: the child runs in its own folder with fixed-length paths (heap layout independent of the
 // mesh's and the cache's paths).
-inline constexpr int kExtractionPayloadVersion = 2;
+inline constexpr int kExtractionPayloadVersion = 3;
 
 struct ChildExtraction {
   bool ok = false;

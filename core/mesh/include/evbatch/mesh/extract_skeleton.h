@@ -6,6 +6,7 @@
 
 #include "evbatch/core/skeleton_graph.h"
 #include "evbatch/mesh/check_mesh.h"
+#include "evbatch/mesh/remesh_mesh.h"
 #include "evbatch/mesh/repair_mesh.h"
 #include "evbatch/mesh/triangle_mesh.h"
 
@@ -36,6 +37,7 @@ struct McfSkeletonOptions {
 
 struct SkeletonExtractionOptions {
   RepairOptions repair;
+  RemeshOptions remesh;
   McfSkeletonOptions mcf;
 };
 
@@ -45,11 +47,15 @@ struct SkeletonExtractionResult {
   // exactly one node (see docs/skeletons.md for the mapping used after wrapping).
   SkeletonGraph skeleton;
   MeshCheck input_check;
+  // What repair_mesh did and why (action, reason, holes, alpha); its mesh is not kept.
+  RepairResult repair;
   bool wrapped = false;
   std::string wrap_reason;
+  // What remesh_mesh did (target edge length, vertices before and after); its mesh is not kept.
+  RemeshResult remesh;
   int skeletonised_vertices = 0;  // vertices of the mesh given to the skeletoniser
   int skeletonised_triangles = 0;
-  double repair_seconds = 0.0;
+  double repair_seconds = 0.0;   // repair and remeshing
   double skeleton_seconds = 0.0;
   double radius_seconds = 0.0;
 };

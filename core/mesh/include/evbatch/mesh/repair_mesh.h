@@ -1,6 +1,11 @@
 #pragma once
-// Makes a mesh skeletonisable: clean meshes pass through, anything else is alpha-wrapped
-// (CGAL::alpha_wrap_3) into a closed, single-component, 2-manifold surface.
+// Makes a mesh skeletonisable, by defect: clean meshes pass through; a single-component mesh is
+// mended on its own surface: small holes are filled (CGAL PMP: triangulate, refine, fair), and
+// local defects (non-manifold spots, flipped, degenerate or duplicate triangles) go through CGAL's
+// polygon-soup repair and orientation first, which cuts them open into small holes to fill.
+// What that cannot mend (several components, large holes, a fill that failed) is alpha-wrapped
+// (CGAL::alpha_wrap_3) into a closed, single-component, 2-manifold surface at an alpha derived
+// from the mesh's own scale.
 
 #include <string>
 
@@ -10,27 +15,64 @@
 namespace evbatch::mesh {
 
 struct RepairOptions {
-  // Wrap alpha = bbox_diagonal / alpha_relative (model units). Larger values follow the input
-  // more closely (thin ears and legs survive) but give more wrap vertices and a slower skeleton.
-  double alpha_relative = 50.0;
+  // Fill small holes on the original surface instead of wrapping the mesh.
+  bool fill_holes = true;
+  // A hole is small when its boundary loop is at most this fraction of the bounding-box diagonal
+  // long (dimensionless). Larger holes (an open neck, a missing limb) make the mesh go to the
+  // wrap, which closes them with its offset surface.
+  double max_hole_boundary_relative = 1.0;
+  // Mending may cut small pieces off (a fin on a non-manifold edge, a part glued on at one
+  // vertex): pieces that together hold at most this share of the surface area are dropped, so
+  // the largest piece is mended alone (dimensionless). More than that goes to the wrap.
+  double max_dropped_area_share = 0.01;
+  // Smooth (fair) the patches that fill holes (CGAL triangulate_refine_and_fair_hole); off:
+  // triangulate and refine only.
+  bool fair_holes = true;
+  // Finest wrap alpha: bbox_diagonal / alpha_relative (model units). The wrap follows parts
+  // whose gaps are wider than 2 alpha (ears, legs); a finer alpha costs wrap time only, since the
+  // remeshing step fixes the resolution MCF sees.
+  double alpha_relative = 200.0;
+  // Coarsest wrap alpha: bbox_diagonal / min_alpha_relative. The alpha grows from the finest
+  // value to keep the wrap ball out of holes left open (alpha_hole_factor), never beyond this.
+  double min_alpha_relative = 40.0;
+  // On a single-component mesh, the alpha is at least this multiple of the radius of its largest
+  // hole (loop length / 2 pi), so the ball does not enter the model through it
+  // (dimensionless). Boundaries of a mesh with several components are taken to lie inside the
+  // other components (overlapping parts), which keep the ball out.
+  double alpha_hole_factor = 1.2;
   // Wrap offset = bbox_diagonal / offset_relative (model units): how far outside the input the
   // wrap surface lies.
   double offset_relative = 600.0;
   // Wrap even a clean closed manifold (for uniform processing of a batch).
   bool always_wrap = false;
+
+  // Throws std::invalid_argument naming the field for a value out of range.
+  void validate() const;
 };
 
 struct RepairResult {
   TriangleMesh mesh;  // closed single-component 2-manifold (or the input, when passed through)
+  // "none" (passed through), "filled" (holes filled on the original surface), "mended" (soup
+  // repaired and oriented, then holes filled) or "wrapped".
+  std::string action = "none";
+  // Input vertex v is vertex v of `mesh` ("none" and "filled": fill patches only append).
+  bool input_vertices_kept = true;
   bool wrapped = false;
-  std::string reason;   // why it was wrapped (the MeshCheck problems) or "clean closed manifold"
+  std::string reason;   // why: the MeshCheck problems, or "clean closed manifold"
+  int holes = 0;         // boundary loops of the input (0 unless the fill path ran)
+  int holes_filled = 0;  // loops filled on the original surface
+  int pieces_dropped = 0;  // small pieces mending cut off and dropped (max_dropped_area_share)
+  double largest_hole_boundary = 0.0;  // longest boundary loop (model units), 0 without holes
   double alpha = 0.0;   // absolute wrap alpha used (model units); 0 when not wrapped
+  // Which bound set the alpha: "finest", "open_hole" or "coarsest".
+  std::string alpha_rule;
   double offset = 0.0;  // absolute wrap offset used (model units); 0 when not wrapped
   int wrap_components_dropped = 0;  // extra wrap components removed (largest one kept)
   double seconds = 0.0;
 };
 
-// Preconditions (MeshError): triangles present, indices in range, finite coordinates.
+// Preconditions (MeshError): triangles present, indices in range, finite coordinates, valid
+// options. When the mesh is filled, its vertices keep their indices (new ones are appended).
 [[nodiscard]] RepairResult repair_mesh(const TriangleMesh& mesh, const MeshCheck& check,
                                        const RepairOptions& options = {});
 

@@ -1,0 +1,213 @@
+// One test per repair path (left alone, holes filled, wrapped) and the remeshing step.
+#include "evbatch/mesh/repair_mesh.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <set>
+#include <stdexcept>
+
+#include "evbatch/mesh/check_mesh.h"
+#include "evbatch/mesh/extract_skeleton.h"
+#include "evbatch/mesh/remesh_mesh.h"
+#include "mesh_test_support.h"
+
+namespace evbatch::mesh {
+namespace {
+
+using testing::append;
+using testing::ellipsoid;
+using testing::tetrahedron;
+
+// The mesh without the given triangles: one small hole per triangle when they share no vertex.
+TriangleMesh punch_holes(const TriangleMesh& mesh, const std::set<int>& triangles) {
+  TriangleMesh out;
+  out.vertices = mesh.vertices;
+  for (int t = 0; t < static_cast<int>(mesh.triangles.size()); ++t) {
+    if (triangles.count(t) == 0) out.triangles.push_back(mesh.triangles[t]);
+  }
+  return out;
+}
+
+// The mesh without the triangles around the given vertices, which are left unreferenced.
+TriangleMesh punch_rings(const TriangleMesh& mesh, const std::set<int>& centres) {
+  TriangleMesh out = mesh;
+  out.triangles.erase(std::remove_if(out.triangles.begin(), out.triangles.end(),
+                                     [&](const std::array<int, 3>& t) {
+                                       return centres.count(t[0]) || centres.count(t[1]) ||
+                                              centres.count(t[2]);
+                                     }),
+                      out.triangles.end());
+  return out;
+}
+
+TEST(RepairMesh, CleanMeshIsLeftAlone) {
+  const TriangleMesh mesh = ellipsoid(3, 1, 1, 12, 16);
+  const RepairResult repaired = repair_mesh(mesh, check_mesh(mesh));
+  EXPECT_EQ(repaired.action, "none");
+  EXPECT_FALSE(repaired.wrapped);
+  EXPECT_EQ(repaired.mesh.vertices, mesh.vertices);
+  EXPECT_EQ(repaired.mesh.triangles, mesh.triangles);
+}
+
+TEST(RepairMesh, SmallHolesAreFilledOnTheOriginalSurface) {
+  const TriangleMesh base = ellipsoid(3, 1, 1, 16, 24);
+  // Three one-triangle holes far apart on the surface.
+  const TriangleMesh holed = punch_holes(base, {40, 300, 600});
+  const MeshCheck check = check_mesh(holed);
+  ASSERT_GT(check.boundary_edges, 0);
+  ASSERT_EQ(check.components, 1);
+  const RepairResult repaired = repair_mesh(holed, check);
+  EXPECT_EQ(repaired.action, "filled") << repaired.reason;
+  EXPECT_FALSE(repaired.wrapped);
+  EXPECT_EQ(repaired.holes, 3);
+  EXPECT_EQ(repaired.holes_filled, 3);
+  EXPECT_GT(repaired.largest_hole_boundary, 0.0);
+  EXPECT_TRUE(check_mesh(repaired.mesh).closed_manifold_single_component());
+  // The original vertices keep their indices and positions; the patches only append.
+  ASSERT_GE(repaired.mesh.vertices.size(), holed.vertices.size());
+  for (std::size_t v = 0; v < holed.vertices.size(); ++v) {
+    EXPECT_EQ(repaired.mesh.vertices[v], holed.vertices[v]) << "vertex " << v;
+  }
+  // The filled surface stays on the ellipsoid: no patch vertex far from it.
+  for (std::size_t v = holed.vertices.size(); v < repaired.mesh.vertices.size(); ++v) {
+    const Eigen::Vector3d& p = repaired.mesh.vertices[v];
+    const double level = (p.x() / 3) * (p.x() / 3) + p.y() * p.y() + p.z() * p.z();
+    EXPECT_NEAR(level, 1.0, 0.15) << "patch vertex " << v;
+  }
+}
+
+TEST(RepairMesh, LocalDefectsAreMendedOnTheOriginalSurface) {
+  const TriangleMesh base = ellipsoid(3, 1, 1, 16, 24);
+  // Holes that leave their centre vertices unreferenced, plus a duplicate and a flipped triangle.
+  TriangleMesh broken = punch_rings(base, {30, 250});
+  broken.triangles.push_back(broken.triangles[100]);
+  std::swap(broken.triangles[200][1], broken.triangles[200][2]);
+  const MeshCheck check = check_mesh(broken);
+  ASSERT_GT(check.isolated_vertices, 0);
+  ASSERT_GT(check.duplicate_triangles, 0);
+  ASSERT_EQ(check.components, 1);
+  const RepairResult repaired = repair_mesh(broken, check);
+  EXPECT_EQ(repaired.action, "mended") << repaired.reason;
+  EXPECT_FALSE(repaired.wrapped);
+  EXPECT_FALSE(repaired.input_vertices_kept);
+  EXPECT_GE(repaired.holes_filled, 2);
+  EXPECT_TRUE(check_mesh(repaired.mesh).closed_manifold_single_component());
+}
+
+TEST(RepairMesh, ATinyFinIsCutOffAndDropped) {
+  TriangleMesh mesh = ellipsoid(3, 1, 1, 16, 24);
+  // A small triangle on an existing edge: that edge becomes non-manifold.
+  const auto edge = mesh.triangles[100];
+  const Eigen::Vector3d mid = 0.5 * (mesh.vertices[edge[0]] + mesh.vertices[edge[1]]);
+  mesh.vertices.push_back(mid * 1.01);
+  mesh.triangles.push_back({edge[1], edge[0], static_cast<int>(mesh.vertices.size()) - 1});
+  const MeshCheck check = check_mesh(mesh);
+  ASSERT_EQ(check.non_manifold_edges, 1);
+  const RepairResult repaired = repair_mesh(mesh, check);
+  EXPECT_EQ(repaired.action, "mended") << repaired.reason;
+  EXPECT_EQ(repaired.pieces_dropped, 1);
+  EXPECT_TRUE(check_mesh(repaired.mesh).closed_manifold_single_component());
+}
+
+TEST(RepairMesh, HoleTooLargeToFillIsWrapped) {
+  const TriangleMesh base = ellipsoid(3, 1, 1, 16, 24);
+  const TriangleMesh holed = punch_holes(base, {40});
+  RepairOptions options;
+  options.max_hole_boundary_relative = 1e-6;  // every hole counts as large
+  const RepairResult repaired = repair_mesh(holed, check_mesh(holed), options);
+  EXPECT_EQ(repaired.action, "wrapped");
+  EXPECT_TRUE(repaired.wrapped);
+  EXPECT_NE(repaired.reason.find("too large"), std::string::npos) << repaired.reason;
+  EXPECT_TRUE(check_mesh(repaired.mesh).closed_manifold_single_component());
+  // The open hole sets the alpha above the finest one (the ball must not enter through it).
+  const double diagonal = check_mesh(holed).bbox_diagonal;
+  EXPECT_GE(repaired.alpha, diagonal / options.alpha_relative);
+  EXPECT_LE(repaired.alpha, diagonal / options.min_alpha_relative + 1e-12);
+  EXPECT_TRUE(repaired.alpha_rule == "open_hole" || repaired.alpha_rule == "coarsest")
+      << repaired.alpha_rule;
+}
+
+TEST(RepairMesh, SeveralComponentsAreWrappedAtTheFinestAlpha) {
+  TriangleMesh mesh = ellipsoid(3, 1, 1, 12, 16);
+  append(&mesh, tetrahedron(2.5, 0, 0));  // overlapping a part, as a separately modelled head
+  const MeshCheck check = check_mesh(mesh);
+  ASSERT_EQ(check.components, 2);
+  const RepairResult repaired = repair_mesh(mesh, check);
+  EXPECT_EQ(repaired.action, "wrapped");
+  EXPECT_EQ(repaired.alpha_rule, "finest");
+  EXPECT_DOUBLE_EQ(repaired.alpha, check.bbox_diagonal / RepairOptions{}.alpha_relative);
+  EXPECT_TRUE(check_mesh(repaired.mesh).closed_manifold_single_component());
+}
+
+TEST(RepairMesh, FillingOffWrapsHoles) {
+  const TriangleMesh holed = punch_holes(ellipsoid(3, 1, 1, 16, 24), {40});
+  RepairOptions options;
+  options.fill_holes = false;
+  const RepairResult repaired = repair_mesh(holed, check_mesh(holed), options);
+  EXPECT_EQ(repaired.action, "wrapped");
+  EXPECT_TRUE(check_mesh(repaired.mesh).closed_manifold_single_component());
+}
+
+TEST(RepairMesh, OptionsValidateThemselves) {
+  RepairOptions options;
+  EXPECT_NO_THROW(options.validate());
+  options.alpha_relative = 10.0;  // finer bound coarser than the coarsest (40)
+  EXPECT_THROW(options.validate(), std::invalid_argument);
+  options = {};
+  options.max_hole_boundary_relative = 0.0;
+  EXPECT_THROW(options.validate(), std::invalid_argument);
+  const TriangleMesh mesh = ellipsoid(3, 1, 1, 12, 16);
+  EXPECT_THROW((void)repair_mesh(mesh, check_mesh(mesh), options), MeshError);
+}
+
+TEST(RemeshMesh, ReachesTheVertexBudgetAndStaysClosed) {
+  const TriangleMesh mesh = ellipsoid(3, 1, 1, 40, 60);  // ~2.3k vertices, bunched at the poles
+  for (bool adaptive : {false, true}) {
+    SCOPED_TRACE(adaptive ? "adaptive" : "uniform");
+    RemeshOptions options;
+    options.target_vertices = 800;
+    options.adaptive = adaptive;
+    const RemeshResult result = remesh_mesh(mesh, options);
+    ASSERT_TRUE(result.remeshed) << result.note;
+    EXPECT_EQ(result.vertices_before, static_cast<int>(mesh.vertices.size()));
+    EXPECT_NEAR(result.vertices_after, 800, 800 * 0.35);  // "about": CGAL keeps edges in [0.8 L, 1.33 L]
+    EXPECT_EQ(result.vertices_after, static_cast<int>(result.mesh.vertices.size()));
+    EXPECT_GT(result.target_edge_length, 0.0);
+    EXPECT_TRUE(check_mesh(result.mesh).closed_manifold_single_component());
+    // Deterministic: the same input gives the same mesh.
+    const RemeshResult again = remesh_mesh(mesh, options);
+    EXPECT_EQ(again.mesh.vertices, result.mesh.vertices);
+    EXPECT_EQ(again.mesh.triangles, result.mesh.triangles);
+  }
+}
+
+TEST(RemeshMesh, OffPassesThrough) {
+  const TriangleMesh mesh = ellipsoid(3, 1, 1, 12, 16);
+  RemeshOptions options;
+  options.target_vertices = 0;
+  const RemeshResult result = remesh_mesh(mesh, options);
+  EXPECT_FALSE(result.remeshed);
+  EXPECT_EQ(result.note, "off");
+  EXPECT_EQ(result.mesh.vertices, mesh.vertices);
+  options.target_vertices = 50;
+  EXPECT_THROW(options.validate(), std::invalid_argument);
+}
+
+TEST(ExtractSkeleton, HoledMeshIsFilledAndEveryInputVertexHasANode) {
+  const TriangleMesh holed = punch_holes(ellipsoid(3, 1, 1, 24, 32), {40, 700});
+  const SkeletonExtractionResult result = extract_skeleton(holed, {});
+  EXPECT_EQ(result.repair.action, "filled");
+  EXPECT_FALSE(result.wrapped);
+  std::vector<int> seen(holed.vertices.size(), 0);
+  for (const auto& list : result.skeleton.node_vertices) {
+    for (int v : list) {
+      ASSERT_LT(v, static_cast<int>(holed.vertices.size()));
+      ++seen[v];
+    }
+  }
+  for (std::size_t v = 0; v < seen.size(); ++v) EXPECT_EQ(seen[v], 1) << "input vertex " << v;
+}
+
+}  // namespace
+}  // namespace evbatch::mesh
