@@ -243,4 +243,164 @@ std::string method_table_csv(const std::vector<ScoredPair>& pairs,
   return csv_table(concat({"method", "pairs"}, kCountHeaderCsv), method_rows(pairs, methods, ""));
 }
 
+std::optional<double> PooledCoverage::share() const {
+  if (landmarks == 0) return std::nullopt;
+  return static_cast<double>(labelled) / static_cast<double>(landmarks);
+}
+
+std::optional<double> PooledCoverage::labelled_per_model() const {
+  if (models == 0) return std::nullopt;
+  return static_cast<double>(labelled) / models;
+}
+
+PooledCoverage pool_coverage(const std::vector<ModelCoverage>& models) {
+  PooledCoverage pooled;
+  for (const ModelCoverage& m : models) {
+    if (m.landmarks == 0) continue;
+    ++pooled.models;
+    pooled.landmarks += m.landmarks;
+    pooled.labelled += m.labelled;
+  }
+  return pooled;
+}
+
+namespace {
+std::vector<Row> coverage_rows(std::vector<ModelCoverage> models, const std::string& undefined) {
+  std::sort(models.begin(), models.end(),
+            [](const ModelCoverage& x, const ModelCoverage& y) { return x.id < y.id; });
+  std::vector<Row> rows;
+  for (const ModelCoverage& m : models) {
+    if (m.landmarks == 0) continue;
+    rows.push_back({m.id, m.model_class, std::to_string(m.landmarks), std::to_string(m.labelled),
+                    format_fixed(static_cast<double>(m.labelled) / m.landmarks)});
+  }
+  const PooledCoverage pooled = pool_coverage(models);
+  rows.push_back({"all (" + std::to_string(pooled.models) + " models)", "",
+                  std::to_string(pooled.landmarks), std::to_string(pooled.labelled),
+                  format_ratio(pooled.share(), undefined)});
+  rows.push_back({"labelled per model", "", "", "",
+                  format_ratio(pooled.labelled_per_model(), undefined)});
+  return rows;
+}
+const Row kCoverageHeader = {"model", "class", "landmarks", "labelled", "coverage"};
+}  // namespace
+
+std::string coverage_table_markdown(const std::vector<ModelCoverage>& models) {
+  return markdown_table(kCoverageHeader, coverage_rows(models, "-"));
+}
+
+std::string coverage_table_csv(const std::vector<ModelCoverage>& models) {
+  return csv_table(kCoverageHeader, coverage_rows(models, ""));
+}
+
+namespace {
+std::vector<Row> search_step_rows(const std::map<int, int>& pairs_per_step,
+                                  const std::string& undefined) {
+  long total = 0;
+  for (const auto& [step, count] : pairs_per_step) total += count;
+  std::vector<Row> rows;
+  for (const auto& [step, count] : pairs_per_step) {
+    rows.push_back({std::to_string(step), std::to_string(count),
+                    format_ratio(total > 0 ? std::optional<double>(static_cast<double>(count) / total)
+                                           : std::nullopt,
+                                 undefined)});
+  }
+  return rows;
+}
+const Row kSearchStepHeader = {"search step", "pairs", "share"};
+}  // namespace
+
+std::string search_step_table_markdown(const std::map<int, int>& pairs_per_step) {
+  return markdown_table(kSearchStepHeader, search_step_rows(pairs_per_step, "-"));
+}
+
+std::string search_step_table_csv(const std::map<int, int>& pairs_per_step) {
+  return csv_table(kSearchStepHeader, search_step_rows(pairs_per_step, ""));
+}
+
+std::vector<std::string> empty_pairs(const std::vector<ScoredPair>& pairs,
+                                     const std::string& method, int min_shared) {
+  std::vector<std::string> out;
+  for (const ScoredPair& pair : pairs) {
+    const auto it = pair.by_method.find(method);
+    if (it == pair.by_method.end()) continue;
+    if (it->second.returned == 0 && it->second.ground_truth >= min_shared) {
+      out.push_back(pair.a + "__" + pair.b);
+    }
+  }
+  return out;
+}
+
+namespace {
+std::vector<std::string> rated_methods(const std::vector<ScoredPair>& pairs,
+                                       const std::vector<std::string>& methods) {
+  std::vector<std::string> out;
+  for (const std::string& method : methods) {
+    for (const ScoredPair& pair : pairs) {
+      if (pair.rated.count(method)) {
+        out.push_back(method);
+        break;
+      }
+    }
+  }
+  return out;
+}
+
+std::pair<Row, std::vector<Row>> confidence_rows(const std::vector<ScoredPair>& pairs,
+                                                 const std::vector<std::string>& methods,
+                                                 const std::vector<double>& thresholds,
+                                                 const std::string& undefined) {
+  const std::vector<std::string> rated = rated_methods(pairs, methods);
+  Row header = {"confidence >="};
+  for (const std::string& method : rated) {
+    header.push_back(method + " kept");
+    header.push_back(method + " precision");
+    header.push_back(method + " recall");
+  }
+  std::vector<Row> rows;
+  for (double threshold : thresholds) {
+    Row row = {format_fixed(threshold, 2)};
+    for (const std::string& method : rated) {
+      long kept = 0, correct = 0, judged = 0, ground_truth = 0;
+      for (const ScoredPair& pair : pairs) {
+        const auto counts = pair.by_method.find(method);
+        const auto list = pair.rated.find(method);
+        if (counts == pair.by_method.end() || list == pair.rated.end()) continue;
+        ground_truth += counts->second.ground_truth;
+        for (const RatedVerdict& r : list->second) {
+          if (r.confidence < threshold) continue;
+          ++kept;
+          correct += r.verdict == Verdict::kCorrect ? 1 : 0;
+          judged += r.verdict == Verdict::kNotJudged ? 0 : 1;
+        }
+      }
+      row.push_back(std::to_string(kept));
+      row.push_back(format_ratio(
+          judged > 0 ? std::optional<double>(static_cast<double>(correct) / judged) : std::nullopt,
+          undefined));
+      row.push_back(format_ratio(ground_truth > 0 ? std::optional<double>(static_cast<double>(
+                                                        correct) / ground_truth)
+                                                  : std::nullopt,
+                                 undefined));
+    }
+    rows.push_back(std::move(row));
+  }
+  return {header, rows};
+}
+}  // namespace
+
+std::string confidence_table_markdown(const std::vector<ScoredPair>& pairs,
+                                      const std::vector<std::string>& methods,
+                                      const std::vector<double>& thresholds) {
+  const auto [header, rows] = confidence_rows(pairs, methods, thresholds, "-");
+  return markdown_table(header, rows);
+}
+
+std::string confidence_table_csv(const std::vector<ScoredPair>& pairs,
+                                 const std::vector<std::string>& methods,
+                                 const std::vector<double>& thresholds) {
+  const auto [header, rows] = confidence_rows(pairs, methods, thresholds, "");
+  return csv_table(header, rows);
+}
+
 }  // namespace evbatch::eval

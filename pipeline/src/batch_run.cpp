@@ -125,6 +125,9 @@ json model_record(const PreparedModel& m) {
   int labelled = 0;
   for (const std::string& l : m.labels) labelled += l.empty() ? 0 : 1;
   record["labelled_features"] = labelled;
+  record["landmarks"] = m.landmark_count;
+  record["coverage"] =
+      m.landmark_count > 0 ? json(static_cast<double>(labelled) / m.landmark_count) : json(nullptr);
   return record;
 }
 
@@ -319,6 +322,7 @@ void PairTotals::add(const PairOutcome& o) {
   answered.push_back({o.a, o.b, o.scored, o.answer});
   electors += o.electors;
   truncated += o.truncated ? 1 : 0;
+  ++search_steps[o.search_step];
   if (o.scored) scored.push_back(o.scored_pair);
   for (const eval::LevelStats& l : o.levels) {
     eval::LevelStats& total = levels[l.level];
@@ -369,6 +373,8 @@ RunReport write_run_outputs(const RunConfig& config, const std::string& output_d
       for (eval::ScoredPair& s : scored) {
         const auto it = collection.counts.find({s.a, s.b});
         if (it != collection.counts.end()) s.by_method[kCollectionMethod] = it->second;
+        const auto rated = collection.rated.find({s.a, s.b});
+        if (rated != collection.rated.end()) s.rated[kCollectionMethod] = rated->second;
       }
       write_file_atomic(collection_path.string(), collection.file.dump(1) + "\n");
       final_method = kCollectionMethod;
@@ -379,6 +385,15 @@ RunReport write_run_outputs(const RunConfig& config, const std::string& output_d
                      " (summary figures are electors voting's)");
     }
   }
+
+  // Landmark coverage per model, from the records (a merge reads them back from models.json).
+  std::vector<eval::ModelCoverage> coverage;
+  for (const ModelOutputs& m : models) {
+    if (!m.ok) continue;
+    coverage.push_back({m.id, m.record.value("class", std::string()),
+                        m.record.value("landmarks", 0), m.record.value("labelled_features", 0)});
+  }
+  const eval::PooledCoverage pooled_coverage = eval::pool_coverage(coverage);
 
   // Tables (deterministic).
   std::vector<std::string> ids;
@@ -396,6 +411,17 @@ RunReport write_run_outputs(const RunConfig& config, const std::string& output_d
   write_file_atomic((tables / "classes.csv").string(), eval::class_table_csv(scored, methods));
   write_file_atomic((tables / "levels.md").string(), eval::level_table_markdown(levels));
   write_file_atomic((tables / "levels.csv").string(), eval::level_table_csv(levels));
+  write_file_atomic((tables / "coverage.md").string(), eval::coverage_table_markdown(coverage));
+  const std::vector<double> thresholds = {0.0, 0.05, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9};
+  write_file_atomic((tables / "confidence.md").string(),
+                    eval::confidence_table_markdown(scored, methods, thresholds));
+  write_file_atomic((tables / "confidence.csv").string(),
+                    eval::confidence_table_csv(scored, methods, thresholds));
+  write_file_atomic((tables / "search_steps.md").string(),
+                    eval::search_step_table_markdown(totals.search_steps));
+  write_file_atomic((tables / "search_steps.csv").string(),
+                    eval::search_step_table_csv(totals.search_steps));
+  write_file_atomic((tables / "coverage.csv").string(), eval::coverage_table_csv(coverage));
   write_file_atomic((tables / "pairs.csv").string(), eval::pair_matrix_csv(scored, ids, methods));
   for (const std::string& method : methods) {
     write_file_atomic((tables / ("pairs_" + method + ".md")).string(),
@@ -407,6 +433,7 @@ RunReport write_run_outputs(const RunConfig& config, const std::string& output_d
   for (const std::string& method : methods) {
     const eval::PooledCounts pooled = eval::pool_counts(scored, method);
     by_method[method] = counts_json(pooled.counts, pooled.pairs);
+    by_method[method]["empty_pairs"] = eval::empty_pairs(scored, method).size();
   }
   std::map<std::string, std::map<std::string, eval::MatchCounts>> class_counts;
   std::map<std::string, long> class_pairs;
@@ -432,6 +459,17 @@ RunReport write_run_outputs(const RunConfig& config, const std::string& output_d
   summary["failed_models"] = failed_models;
   summary["methods"] = by_method;
   summary["classes"] = classes;
+  auto optional_json = [](std::optional<double> v) { return v ? json(*v) : json(nullptr); };
+  // Pairs of the final answer that came back empty although both models share >= 4 landmarks.
+  summary["empty_pairs"] = eval::empty_pairs(scored, final_method);
+  json steps = json::object();
+  for (const auto& [step, count] : totals.search_steps) steps[std::to_string(step)] = count;
+  summary["search_steps"] = steps;
+  summary["coverage"] = {{"models", pooled_coverage.models},
+                         {"landmarks", pooled_coverage.landmarks},
+                         {"labelled", pooled_coverage.labelled},
+                         {"share", optional_json(pooled_coverage.share())},
+                         {"labelled_per_model", optional_json(pooled_coverage.labelled_per_model())}};
   summary["extractions"] = figures.extractions;
   summary["cache_hits"] = figures.cache_hits;
   summary["electors"] = totals.electors;

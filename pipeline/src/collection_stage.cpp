@@ -1,5 +1,6 @@
 #include "evbatch/pipeline/collection_stage.h"
 
+#include <algorithm>
 #include <chrono>
 #include <stdexcept>
 
@@ -49,11 +50,18 @@ CollectionStageResult run_collection_stage(const RunConfig& config, const PairTo
     eval::PairScore score;
     if (r.scored) score = eval::score_pair(r.answer.labels_a, r.answer.labels_b, returned);
     json list = json::array();
+    const double most_support =
+        config.collection.direct_weight + static_cast<double>(config.models.size()) - 2.0;
+    std::vector<eval::RatedVerdict> rated;
     for (std::size_t i = 0; i < answer.pairs.size(); ++i) {
       const MatchedPair& m = answer.pairs[i];
+      const double confidence =
+          most_support > 0 ? std::min(1.0, static_cast<double>(m.votes) / most_support) : 0.0;
+      if (r.scored) rated.push_back({confidence, score.verdicts[i]});
       list.push_back({{"p", m.p},
                       {"q", m.q},
                       {"support", m.votes},
+                      {"confidence", confidence},
                       {"label_a", r.answer.labels_a.at(m.p)},
                       {"label_b", r.answer.labels_b.at(m.q)},
                       {"verdict", r.scored ? verdict_name(score.verdicts[i]) : "not_judged"}});
@@ -67,6 +75,7 @@ CollectionStageResult run_collection_stage(const RunConfig& config, const PairTo
     if (r.scored) {
       entry["counts"] = counts_json(score.counts);
       result.counts[{r.a, r.b}] = score.counts;
+      result.rated[{r.a, r.b}] = std::move(rated);
     }
     pairs.push_back(std::move(entry));
   }

@@ -185,11 +185,27 @@ RunConfig parse_config(const json& j, const std::string& source, const std::stri
   }
   if (j.contains("skeleton")) read_options(j["skeleton"], source, "/skeleton", config.skeleton);
   if (j.contains("matching")) read_options(j["matching"], source, "/matching", config.matching);
+  // Out-of-range extraction options would fail every model one by one: say so once, up front.
+  try {
+    config.skeleton.extraction.repair.validate();
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError(source, "/skeleton/repair", e.what());
+  }
+  try {
+    config.skeleton.extraction.remesh.validate();
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError(source, "/skeleton/remesh", e.what());
+  }
   // Out-of-range search options would fail every pair one by one: say so once, up front.
   try {
     validate_search_options(config.matching.search);
   } catch (const std::invalid_argument& e) {
     throw ConfigError(source, "/matching/search", e.what());
+  }
+  try {
+    config.matching.adaptive.validate();
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError(source, "/matching/adaptive", e.what());
   }
   if (config.matching.refine_siblings.max_group_size < 1) {
     throw ConfigError(source, "/matching/refine_siblings/max_group_size", "must be >= 1");

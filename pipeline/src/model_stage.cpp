@@ -139,6 +139,7 @@ PreparedModel prepare_model(const ModelSpec& spec, const ModelStageContext& cont
       labelling.tau = config.eval.tau;
       model.labels = eval::label_feature_nodes(positions, model.features.kind, landmarks, points,
                                                model.bbox_diagonal, labelling);
+      model.landmark_count = static_cast<int>(landmarks.landmarks.size());
       model.has_ground_truth = true;
     } catch (const std::exception& e) {
       return fail(std::move(model), "landmarks", e.what());

@@ -12,9 +12,23 @@ using nlohmann::json;
 // Field lists, one per struct; the reader and writer below are visitors over them.
 template <class V>
 void describe(V& v, mesh::RepairOptions& o) {
+  v("fill_holes", o.fill_holes);
+  v("max_hole_boundary_relative", o.max_hole_boundary_relative);
+  v("max_dropped_area_share", o.max_dropped_area_share);
+  v("fair_holes", o.fair_holes);
   v("alpha_relative", o.alpha_relative);
+  v("min_alpha_relative", o.min_alpha_relative);
+  v("alpha_hole_factor", o.alpha_hole_factor);
   v("offset_relative", o.offset_relative);
   v("always_wrap", o.always_wrap);
+}
+template <class V>
+void describe(V& v, mesh::RemeshOptions& o) {
+  v("target_vertices", o.target_vertices);
+  v("iterations", o.iterations);
+  v("relaxation_steps", o.relaxation_steps);
+  v("adaptive", o.adaptive);
+  v("refine_factor", o.refine_factor);
 }
 template <class V>
 void describe(V& v, mesh::McfSkeletonOptions& o) {
@@ -29,6 +43,7 @@ void describe(V& v, mesh::McfSkeletonOptions& o) {
 template <class V>
 void describe(V& v, mesh::SkeletonExtractionOptions& o) {
   v.object("repair", o.repair);
+  v.object("remesh", o.remesh);
   v.object("mcf", o.mcf);
 }
 template <class V>
@@ -60,6 +75,7 @@ void describe(V& v, FeatureGraphOptions& o) {
 template <class V>
 void describe(V& v, SkeletonStageOptions& o) {
   v.object("repair", o.extraction.repair);
+  v.object("remesh", o.extraction.remesh);
   v.object("mcf", o.extraction.mcf);
   v.object("simplify", o.simplify);
   v.object("features", o.features);
@@ -113,8 +129,17 @@ void describe(V& v, SiblingRefinementOptions& o) {
   v("max_group_size", o.max_group_size);
 }
 template <class V>
+void describe(V& v, AdaptiveSearchOptions& o) {
+  v("enabled", o.enabled);
+  v("min_electors", o.min_electors);
+  v("relax_factors", o.relax_factors);
+  v("level3_fallback", o.level3_fallback);
+  v("relaxed_max_tree_nodes", o.relaxed_max_tree_nodes);
+}
+template <class V>
 void describe(V& v, MatchingOptions& o) {
   v.object("search", o.search);
+  v.object("adaptive", o.adaptive);
   v.object("voting", o.voting);
   v.object("refine_siblings", o.refine_siblings);
   v.object("assignment", o.assignment);
@@ -166,6 +191,16 @@ class Reader {
       if (!it->is_number()) fail(path, "expected a number");
       value = it->get<T>();
       if (!std::isfinite(value)) fail(path, "expected a finite number");
+    } else if constexpr (std::is_same_v<T, std::vector<double>>) {
+      if (!it->is_array()) fail(path, "expected an array of numbers");
+      std::vector<double> numbers;
+      for (const json& item : *it) {
+        if (!item.is_number() || !std::isfinite(item.get<double>())) {
+          fail(path, "expected an array of finite numbers");
+        }
+        numbers.push_back(item.get<double>());
+      }
+      value = std::move(numbers);
     } else {
       static_assert(std::is_same_v<T, std::string>);
       if (!it->is_string()) fail(path, "expected a string");

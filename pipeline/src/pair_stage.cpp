@@ -44,6 +44,13 @@ eval::MatchCounts counts_from_json(const json& j) {
 
 }  // namespace
 
+eval::Verdict verdict_from_name(const std::string& name) {
+  if (name == "correct") return eval::Verdict::kCorrect;
+  if (name == "wrong") return eval::Verdict::kWrong;
+  if (name == "not_judged") return eval::Verdict::kNotJudged;
+  throw std::runtime_error("unknown verdict '" + name + "'");
+}
+
 const char* verdict_name(eval::Verdict verdict) {
   switch (verdict) {
     case eval::Verdict::kCorrect: return "correct";
@@ -80,7 +87,7 @@ std::string pair_fingerprint(const PreparedModel& a, const PreparedModel& b, con
                  {"skeleton", options_to_json(config.skeleton)},
                  {"matching", options_to_json(config.matching)},
                  {"eval", options_to_json(config.eval)},
-                 {"pair_format", 1}};
+                 {"pair_format", 2}};
   return content_hash_hex(inputs.dump());
 }
 
@@ -115,6 +122,7 @@ PairOutcome match_pair(int sequence, const PreparedModel& a, const PreparedModel
   out.match_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   out.electors = match.search.electors;
   out.truncated = match.search.truncated;
+  out.search_step = match.search_step;
   out.scored = a.has_ground_truth && b.has_ground_truth;
 
   json methods = json::object();
@@ -124,9 +132,16 @@ PairOutcome match_pair(int sequence, const PreparedModel& a, const PreparedModel
     const eval::PairScore score = eval::score_pair(a.labels, b.labels, returned);
     json list = json::array();
     for (std::size_t i = 0; i < pairs.size(); ++i) {
+      // Confidence: the share of the electors that hold the pair (0 without electors).
+      const double confidence =
+          match.search.electors > 0
+              ? std::min(1.0, static_cast<double>(pairs[i].votes) /
+                                  static_cast<double>(match.search.electors))
+              : 0.0;
       list.push_back({{"p", pairs[i].p},
                       {"q", pairs[i].q},
                       {"votes", pairs[i].votes},
+                      {"confidence", confidence},
                       {"label_a", a.labels[pairs[i].p]},
                       {"label_b", b.labels[pairs[i].q]},
                       {"verdict", out.scored ? verdict_name(score.verdicts[i]) : "not_judged"}});
@@ -135,6 +150,12 @@ PairOutcome match_pair(int sequence, const PreparedModel& a, const PreparedModel
     if (out.scored) {
       method["counts"] = counts_json(score.counts);
       out.scored_pair.by_method[name] = score.counts;
+      if (name == "electors_voting") {
+        std::vector<eval::RatedVerdict>& rated = out.scored_pair.rated[name];
+        for (std::size_t i = 0; i < pairs.size(); ++i) {
+          rated.push_back({list[i].at("confidence").get<double>(), score.verdicts[i]});
+        }
+      }
     }
     methods[name] = method;
   };
@@ -182,6 +203,11 @@ PairOutcome match_pair(int sequence, const PreparedModel& a, const PreparedModel
                      {"tree_nodes", match.search.tree_nodes},
                      {"truncated", match.search.truncated},
                      {"truncation_reason", match.search.truncation_reason},
+                     {"search",
+                      {{"step", match.search_step},
+                       {"epsilon_c", match.epsilon_c_used},
+                       {"epsilon_rd", match.epsilon_rd_used},
+                       {"elector_min_level", match.elector_min_level_used}}},
                      {"methods", methods},
                      {"levels", levels},
                      {"votes", votes}};
@@ -212,6 +238,7 @@ bool load_pair_outcome(const std::string& path, const std::string& fingerprint, 
     out.scored = pair.at("scored").get<bool>();
     out.electors = pair.at("electors").get<std::int64_t>();
     out.truncated = pair.at("truncated").get<bool>();
+    out.search_step = pair.at("search").at("step").get<int>();
     for (const auto& [name, method] : pair.at("methods").items()) {
       if (out.scored) out.scored_pair.by_method[name] = counts_from_json(method.at("counts"));
     }
@@ -230,6 +257,10 @@ bool load_pair_outcome(const std::string& path, const std::string& fingerprint, 
     for (const json& m : pair.at("methods").at("electors_voting").at("pairs")) {
       out.answer.pairs.push_back(
           {m.at("p").get<int>(), m.at("q").get<int>(), m.at("votes").get<std::int64_t>()});
+      if (out.scored) {
+        out.scored_pair.rated["electors_voting"].push_back(
+            {m.at("confidence").get<double>(), verdict_from_name(m.at("verdict").get<std::string>())});
+      }
     }
     for (const json& level : pair.at("levels")) {
       out.levels.push_back({level.at("level").get<int>(), level.at("tree_nodes").get<long>(),

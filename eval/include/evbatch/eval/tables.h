@@ -4,6 +4,7 @@
 // Markdown and an empty field in CSV. Model ids and class names sort by byte value.
 
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -11,11 +12,20 @@
 
 namespace evbatch::eval {
 
+// One returned pair's confidence (in [0, 1]; what it is depends on the method: a vote share
+// for electors voting, a support share for the collection stage) and its verdict.
+struct RatedVerdict {
+  double confidence = 0.0;
+  Verdict verdict = Verdict::kNotJudged;
+};
+
 // The scores of one matched model pair, per method ("electors_voting", "best_elector", ...).
 struct ScoredPair {
   std::string a, b;              // model ids
   std::string class_a, class_b;  // animal families ("horse")
   std::map<std::string, MatchCounts> by_method;
+  // Per method that rates its pairs: each returned pair's confidence and verdict.
+  std::map<std::string, std::vector<RatedVerdict>> rated;
 };
 
 // Elector statistics at one search-tree level, summed over model pairs (paper Tables 1 and 2).
@@ -72,5 +82,49 @@ struct PooledCounts {
                                                 const std::vector<std::string>& methods);
 [[nodiscard]] std::string method_table_csv(const std::vector<ScoredPair>& pairs,
                                            const std::vector<std::string>& methods);
+
+// Landmark coverage of one model: how many of its landmarks label a feature node (the scoring
+// protocol's step 1), the ceiling on the recall any matching can reach with its skeleton.
+struct ModelCoverage {
+  std::string id;
+  std::string model_class;
+  int landmarks = 0;  // landmarks in the model's file
+  int labelled = 0;   // of those, landmarks that label a feature node within tau
+};
+
+// Coverage pooled over models with landmarks (models without any are not counted).
+struct PooledCoverage {
+  int models = 0;
+  long landmarks = 0;
+  long labelled = 0;
+  [[nodiscard]] std::optional<double> share() const;               // labelled / landmarks
+  [[nodiscard]] std::optional<double> labelled_per_model() const;  // labelled / models
+};
+[[nodiscard]] PooledCoverage pool_coverage(const std::vector<ModelCoverage>& models);
+
+// One row per model with landmarks (sorted by id): model, class, landmarks, labelled, coverage;
+// then an "all" row with the pooled figures and the mean labelled landmarks per model.
+[[nodiscard]] std::string coverage_table_markdown(const std::vector<ModelCoverage>& models);
+[[nodiscard]] std::string coverage_table_csv(const std::vector<ModelCoverage>& models);
+
+// Precision and recall when only the pairs with confidence >= t are kept, for each threshold t
+// (ascending) and each method that rates its pairs: columns threshold, then per method its
+// kept pairs, precision and recall (pooled; recall against all ground-truth pairs).
+[[nodiscard]] std::string confidence_table_markdown(const std::vector<ScoredPair>& pairs,
+                                                    const std::vector<std::string>& methods,
+                                                    const std::vector<double>& thresholds);
+[[nodiscard]] std::string confidence_table_csv(const std::vector<ScoredPair>& pairs,
+                                               const std::vector<std::string>& methods,
+                                               const std::vector<double>& thresholds);
+
+// Pairs per answering search step (0 = the paper's bounds, then each relaxed step; see
+// core/match_shapes.h): columns step, pairs, share of all pairs.
+[[nodiscard]] std::string search_step_table_markdown(const std::map<int, int>& pairs_per_step);
+[[nodiscard]] std::string search_step_table_csv(const std::map<int, int>& pairs_per_step);
+
+// Model pairs a method returned nothing for although both models share >= min_shared labelled
+// landmarks (ground-truth pairs), as "a__b", in the order given.
+[[nodiscard]] std::vector<std::string> empty_pairs(const std::vector<ScoredPair>& pairs,
+                                                   const std::string& method, int min_shared = 4);
 
 }  // namespace evbatch::eval

@@ -19,6 +19,9 @@ inline const std::string kCollectionMethod = "collection_consistency";
 
 struct CollectionStageResult {
   std::map<std::pair<std::string, std::string>, eval::MatchCounts> counts;  // scored pairs (a, b)
+  // Scored pairs (a, b): each returned pair's confidence (support over the most a pair can get:
+  // direct_weight + one per third model) and verdict.
+  std::map<std::pair<std::string, std::string>, std::vector<eval::RatedVerdict>> rated;
   nlohmann::json file;  // collection.json: every pair's consistent answer with verdicts
   int pairs = 0;
   int pairs_changed = 0;  // pairs whose answer differs from electors voting's

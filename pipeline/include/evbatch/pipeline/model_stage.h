@@ -30,6 +30,7 @@ struct PreparedModel {
   double bbox_diagonal = 0.0;
   bool has_ground_truth = false;
   std::vector<std::string> labels;  // per feature: landmark name or ""
+  int landmark_count = 0;           // landmarks in the model's file (0 without one)
   double extraction_seconds = 0.0;  // this run's child process time (0 on a cache hit)
   double feature_seconds = 0.0;     // simplify + descriptors + MDS
 };

@@ -33,6 +33,7 @@ struct PairOutcome {
   double match_seconds = 0.0;
   std::int64_t electors = 0;
   bool truncated = false;
+  int search_step = 0;        // which adaptive search step answered (MatchResult::search_step)
   PairAnswer answer;          // when ok
 };
 
@@ -53,6 +54,8 @@ struct PairOutcome {
 
 // "correct", "wrong" or "not_judged", as pair files and collection.json write a verdict.
 [[nodiscard]] const char* verdict_name(eval::Verdict verdict);
+// The verdict verdict_name wrote; throws std::runtime_error for another name.
+[[nodiscard]] eval::Verdict verdict_from_name(const std::string& name);
 
 // Counts and their ratios (null when a denominator is 0), as pair files and summaries hold them.
 [[nodiscard]] nlohmann::json counts_json(const eval::MatchCounts& counts);
