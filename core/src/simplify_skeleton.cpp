@@ -138,6 +138,74 @@ bool find_mergeable_pair(const WorkGraph& g, double ratio, int* junction, Chain*
   return found;
 }
 
+// A pendant tip cluster beyond junction `j` through its neighbour `first`.
+struct TipCluster {
+  int junction = -1;           // where the stem starts
+  int root = -1;               // the subtree's first junction (the stem's end)
+  std::vector<int> nodes;      // every node of the subtree beyond `junction`, breadth-first
+  std::vector<int> parent;     // per graph node: its parent towards `junction` (-1 outside)
+  std::vector<int> keep_path;  // root ... farthest tip: the branch that stays
+  double ratio = 0.0;          // reach beyond the root / stem length
+};
+
+// The smallest-ratio cluster that should collapse; false when none.
+bool find_tip_cluster(const WorkGraph& g, double ratio_bound, TipCluster* best_cluster) {
+  const int n = static_cast<int>(g.nodes.size());
+  int total_terminals = 0;
+  for (int v = 0; v < n; ++v) total_terminals += g.alive[v] && g.degree(v) == 1 ? 1 : 0;
+  bool found = false;
+  for (int j = 0; j < n; ++j) {
+    if (!g.alive[j] || g.degree(j) < 3) continue;
+    for (int first : g.neighbors[j]) {
+      const Chain stem = walk(g, j, first);
+      const int root = stem.end;
+      if (root == j || g.degree(root) < 3 || !(stem.length > 0.0)) continue;
+      // The subtree beyond j: tree distances from j; a way back to j means a cycle.
+      std::vector<double> distance(n, -1.0);
+      std::vector<int> parent(n, -1), order;
+      distance[j] = 0.0;
+      distance[first] = g.length(j, first);
+      parent[first] = j;
+      order.push_back(first);
+      bool cycle = false;
+      for (std::size_t k = 0; k < order.size() && !cycle; ++k) {
+        const int v = order[k];
+        for (int w : g.neighbors[v]) {
+          if (w == parent[v]) continue;
+          if (distance[w] >= 0.0) {
+            cycle = true;
+            break;
+          }
+          distance[w] = distance[v] + g.length(v, w);
+          parent[w] = v;
+          order.push_back(w);
+        }
+      }
+      if (cycle) continue;
+      int terminals = 0, farthest = -1;
+      for (int v : order) {
+        if (g.degree(v) != 1) continue;
+        ++terminals;
+        if (farthest < 0 || distance[v] > distance[farthest]) farthest = v;
+      }
+      if (terminals < 2 || terminals >= total_terminals - terminals) continue;
+      const double ratio = (distance[farthest] - distance[root]) / stem.length;
+      if (ratio >= ratio_bound || (found && ratio >= best_cluster->ratio)) continue;
+      TipCluster cluster;
+      cluster.junction = j;
+      cluster.root = root;
+      cluster.nodes = order;
+      cluster.parent = parent;
+      for (int v = farthest; v != root; v = parent[v]) cluster.keep_path.push_back(v);
+      cluster.keep_path.push_back(root);
+      cluster.ratio = ratio;
+      *best_cluster = std::move(cluster);
+      found = true;
+    }
+  }
+  return found;
+}
+
 }  // namespace
 
 SimplifySkeletonResult simplify_skeleton(const SkeletonGraph& graph,
@@ -150,6 +218,9 @@ SimplifySkeletonResult simplify_skeleton(const SkeletonGraph& graph,
   }
   if (!std::isfinite(options.sibling_ratio) || options.sibling_ratio < 0.0) {
     throw std::invalid_argument("simplify_skeleton: sibling_ratio must be finite and >= 0");
+  }
+  if (!std::isfinite(options.cluster_ratio) || options.cluster_ratio < 0.0) {
+    throw std::invalid_argument("simplify_skeleton: cluster_ratio must be finite and >= 0");
   }
   SimplifySkeletonResult result;
   count_features(graph, &result.junctions_before, &result.terminals_before);
@@ -225,6 +296,23 @@ SimplifySkeletonResult simplify_skeleton(const SkeletonGraph& graph,
       ++result.branches_pruned;
       ++result.sibling_branches_pruned;
       result.nodes_pruned += 1 + static_cast<int>(chain.interior.size());
+      continue;
+    }
+    TipCluster cluster;
+    if (options.cluster_ratio > 0.0 && find_tip_cluster(g, options.cluster_ratio, &cluster)) {
+      // Every node beyond the root and off the kept branch folds into its nearest kept
+      // ancestor (breadth-first, so that ancestor already touches it when it is absorbed).
+      const std::set<int> keep(cluster.keep_path.begin(), cluster.keep_path.end());
+      std::vector<int> into(g.nodes.size(), -1);
+      bool beyond_root = false;
+      for (int v : cluster.nodes) {
+        if (v == cluster.root) beyond_root = true;
+        if (!beyond_root || keep.count(v)) continue;
+        const int up = cluster.parent[v];
+        into[v] = keep.count(up) ? up : into[up];
+        g.absorb(into[v], v);
+      }
+      ++result.clusters_collapsed;
       continue;
     }
     break;

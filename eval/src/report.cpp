@@ -178,6 +178,61 @@ std::string method_title(const std::string& method) {
   return text;
 }
 
+// Precision against recall as the confidence threshold rises (summary.methods[m].confidence_curve),
+// one line per method that rates its pairs; points carry their threshold in a tooltip.
+std::string confidence_figure(const json& methods, const std::vector<std::string>& order) {
+  static const char* const kColours[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd"};
+  const int width = 360, height = 260, left = 44, bottom = 36, top = 10, right = 12;
+  const auto x_of = [&](double recall) { return left + recall * (width - left - right); };
+  const auto y_of = [&](double precision) { return top + (1.0 - precision) * (height - top - bottom); };
+  std::string lines, legend;
+  int drawn = 0;
+  for (const std::string& m : order) {
+    if (!methods.contains(m) || !methods[m].contains("confidence_curve")) continue;
+    const char* colour = kColours[drawn % 4];
+    std::string points, dots;
+    for (const json& p : methods[m]["confidence_curve"]) {
+      if (!p["precision"].is_number() || !p["recall"].is_number()) continue;
+      const double x = x_of(p["recall"].get<double>()), y = y_of(p["precision"].get<double>());
+      points += fixed(x, 1) + "," + fixed(y, 1) + " ";
+      dots += "<circle cx=\"" + fixed(x, 1) + "\" cy=\"" + fixed(y, 1) + "\" r=\"3\" fill=\"" + colour +
+              "\"><title>" + html_escape(method_title(m)) + ": confidence >= " +
+              fixed(p["threshold"].get<double>(), 2) + ", " +
+              std::to_string(p["kept"].get<long long>()) + " pairs</title></circle>";
+    }
+    if (points.empty()) continue;
+    lines += "<polyline fill=\"none\" stroke=\"" + std::string(colour) + "\" stroke-width=\"1.5\" points=\"" +
+             points + "\"/>" + dots;
+    legend += "<text x=\"" + std::to_string(left + 8) + "\" y=\"" + std::to_string(height - bottom - 8 - 14 * drawn) +
+              "\" font-size=\"11\" fill=\"" + colour + "\">" + html_escape(method_title(m)) + "</text>";
+    ++drawn;
+  }
+  if (drawn == 0) return "";
+  std::string axes = "<rect x=\"" + std::to_string(left) + "\" y=\"" + std::to_string(top) + "\" width=\"" +
+                     std::to_string(width - left - right) + "\" height=\"" +
+                     std::to_string(height - top - bottom) + "\" fill=\"none\" stroke=\"#888\"/>";
+  for (int k = 0; k <= 4; ++k) {
+    const double v = k / 4.0;
+    axes += "<text x=\"" + fixed(x_of(v), 1) + "\" y=\"" + std::to_string(height - bottom + 14) +
+            "\" font-size=\"10\" text-anchor=\"middle\">" + fixed(v, 2) + "</text>";
+    axes += "<text x=\"" + std::to_string(left - 4) + "\" y=\"" + fixed(y_of(v) + 3, 1) +
+            "\" font-size=\"10\" text-anchor=\"end\">" + fixed(v, 2) + "</text>";
+  }
+  axes += "<text x=\"" + std::to_string((left + width) / 2) + "\" y=\"" + std::to_string(height - 4) +
+          "\" font-size=\"11\" text-anchor=\"middle\">recall</text>";
+  axes += "<text x=\"12\" y=\"" + std::to_string(height / 2) +
+          "\" font-size=\"11\" text-anchor=\"middle\" transform=\"rotate(-90 12 " +
+          std::to_string(height / 2) + ")\">precision</text>";
+  return "<h2>Precision and recall by confidence</h2><svg width=\"" + std::to_string(width) +
+         "\" height=\"" + std::to_string(height) +
+         "\" role=\"img\" aria-label=\"precision against recall by confidence threshold\">" + axes +
+         lines + legend +
+         "</svg><p class=\"legend\">Each point keeps only the returned pairs whose confidence is at "
+         "least a threshold (0 to 0.9; tables/confidence.md): electors voting's confidence is the "
+         "share of electors holding the pair, the collection stage's the share of the largest "
+         "possible support.</p>";
+}
+
 // Methods in a fixed, meaningful order: electors voting first, then the others by name.
 std::vector<std::string> ordered_methods(const std::set<std::string>& names) {
   std::vector<std::string> out;
@@ -1122,7 +1177,15 @@ ReportResult write_html_report(const std::string& output_dir,
       "<div class=\"figs\">" +
       figure(ratio_text(ratio_or_null(summary, "precision")) + " / " +
                  ratio_text(ratio_or_null(summary, "recall")),
-             "electors voting P / R") +
+             method_title(text_or(summary, "method", "electors_voting")) + " P / R") +
+      (summary.contains("coverage") && summary["coverage"].is_object()
+           ? figure(ratio_text(ratio_or_null(summary["coverage"], "share")),
+                    "landmark coverage (labelled / landmarks)")
+           : std::string()) +
+      (summary.contains("empty_pairs") && summary["empty_pairs"].is_array()
+           ? figure(std::to_string(summary["empty_pairs"].size()),
+                    "empty pairs (>= 4 shared landmarks)")
+           : std::string()) +
       figure(std::to_string(integer_or(summary, "models")), "models") +
       figure(std::to_string(summary.value("failed_models", json::array()).size()),
              "failed models") +
@@ -1152,6 +1215,7 @@ ReportResult write_html_report(const std::string& output_dir,
       "</table><p class=\"legend\">precision = correct / judged (pairs whose both nodes carry a "
       "landmark "
       "label), recall = correct / ground-truth pairs, strict precision = correct / returned.</p>";
+  index += confidence_figure(methods_summary, ordered_methods(method_names));
 
   const json classes = summary.value("classes", json::object());
   if (!classes.empty()) {

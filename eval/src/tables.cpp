@@ -331,6 +331,48 @@ std::vector<std::string> empty_pairs(const std::vector<ScoredPair>& pairs,
   return out;
 }
 
+std::optional<double> ConfidencePoint::precision() const {
+  if (judged == 0) return std::nullopt;
+  return static_cast<double>(correct) / static_cast<double>(judged);
+}
+
+std::optional<double> ConfidencePoint::recall() const {
+  if (ground_truth == 0) return std::nullopt;
+  return static_cast<double>(correct) / static_cast<double>(ground_truth);
+}
+
+std::vector<ConfidencePoint> confidence_curve(const std::vector<ScoredPair>& pairs,
+                                              const std::string& method,
+                                              const std::vector<double>& thresholds) {
+  long ground_truth = 0;
+  bool rated = false;
+  for (const ScoredPair& pair : pairs) {
+    const auto counts = pair.by_method.find(method);
+    if (counts == pair.by_method.end() || pair.rated.count(method) == 0) continue;
+    ground_truth += counts->second.ground_truth;
+    rated = true;
+  }
+  std::vector<ConfidencePoint> curve;
+  if (!rated) return curve;
+  for (double threshold : thresholds) {
+    ConfidencePoint point;
+    point.threshold = threshold;
+    point.ground_truth = ground_truth;
+    for (const ScoredPair& pair : pairs) {
+      const auto list = pair.rated.find(method);
+      if (list == pair.rated.end() || pair.by_method.count(method) == 0) continue;
+      for (const RatedVerdict& r : list->second) {
+        if (r.confidence < threshold) continue;
+        ++point.kept;
+        point.correct += r.verdict == Verdict::kCorrect ? 1 : 0;
+        point.judged += r.verdict == Verdict::kNotJudged ? 0 : 1;
+      }
+    }
+    curve.push_back(point);
+  }
+  return curve;
+}
+
 namespace {
 std::vector<std::string> rated_methods(const std::vector<ScoredPair>& pairs,
                                        const std::vector<std::string>& methods) {
@@ -352,36 +394,20 @@ std::pair<Row, std::vector<Row>> confidence_rows(const std::vector<ScoredPair>& 
                                                  const std::string& undefined) {
   const std::vector<std::string> rated = rated_methods(pairs, methods);
   Row header = {"confidence >="};
+  std::vector<std::vector<ConfidencePoint>> curves;
   for (const std::string& method : rated) {
     header.push_back(method + " kept");
     header.push_back(method + " precision");
     header.push_back(method + " recall");
+    curves.push_back(confidence_curve(pairs, method, thresholds));
   }
   std::vector<Row> rows;
-  for (double threshold : thresholds) {
-    Row row = {format_fixed(threshold, 2)};
-    for (const std::string& method : rated) {
-      long kept = 0, correct = 0, judged = 0, ground_truth = 0;
-      for (const ScoredPair& pair : pairs) {
-        const auto counts = pair.by_method.find(method);
-        const auto list = pair.rated.find(method);
-        if (counts == pair.by_method.end() || list == pair.rated.end()) continue;
-        ground_truth += counts->second.ground_truth;
-        for (const RatedVerdict& r : list->second) {
-          if (r.confidence < threshold) continue;
-          ++kept;
-          correct += r.verdict == Verdict::kCorrect ? 1 : 0;
-          judged += r.verdict == Verdict::kNotJudged ? 0 : 1;
-        }
-      }
-      row.push_back(std::to_string(kept));
-      row.push_back(format_ratio(
-          judged > 0 ? std::optional<double>(static_cast<double>(correct) / judged) : std::nullopt,
-          undefined));
-      row.push_back(format_ratio(ground_truth > 0 ? std::optional<double>(static_cast<double>(
-                                                        correct) / ground_truth)
-                                                  : std::nullopt,
-                                 undefined));
+  for (std::size_t t = 0; t < thresholds.size(); ++t) {
+    Row row = {format_fixed(thresholds[t], 2)};
+    for (const std::vector<ConfidencePoint>& curve : curves) {
+      row.push_back(std::to_string(curve[t].kept));
+      row.push_back(format_ratio(curve[t].precision(), undefined));
+      row.push_back(format_ratio(curve[t].recall(), undefined));
     }
     rows.push_back(std::move(row));
   }

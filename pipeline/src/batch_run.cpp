@@ -114,6 +114,7 @@ json model_record(const PreparedModel& m) {
                               {"terminals_after", s.terminals_after},
                               {"branches_pruned", s.branches_pruned},
                               {"junctions_merged", s.junctions_merged},
+                              {"clusters_collapsed", s.clusters_collapsed},
                               {"components_before", s.components_before}};
   record["features"] = m.features.size();
   record["junctions"] = m.features.junction_count;
@@ -396,6 +397,7 @@ RunReport write_run_outputs(const RunConfig& config, const std::string& output_d
   const eval::PooledCoverage pooled_coverage = eval::pool_coverage(coverage);
 
   // Tables (deterministic).
+  const std::vector<double> thresholds = {0.0, 0.05, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9};
   std::vector<std::string> ids;
   for (const ModelSpec& m : config.models) ids.push_back(m.id);
   std::vector<std::string> methods = {"electors_voting"};
@@ -412,7 +414,6 @@ RunReport write_run_outputs(const RunConfig& config, const std::string& output_d
   write_file_atomic((tables / "levels.md").string(), eval::level_table_markdown(levels));
   write_file_atomic((tables / "levels.csv").string(), eval::level_table_csv(levels));
   write_file_atomic((tables / "coverage.md").string(), eval::coverage_table_markdown(coverage));
-  const std::vector<double> thresholds = {0.0, 0.05, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9};
   write_file_atomic((tables / "confidence.md").string(),
                     eval::confidence_table_markdown(scored, methods, thresholds));
   write_file_atomic((tables / "confidence.csv").string(),
@@ -434,6 +435,14 @@ RunReport write_run_outputs(const RunConfig& config, const std::string& output_d
     const eval::PooledCounts pooled = eval::pool_counts(scored, method);
     by_method[method] = counts_json(pooled.counts, pooled.pairs);
     by_method[method]["empty_pairs"] = eval::empty_pairs(scored, method).size();
+    json curve = json::array();
+    for (const eval::ConfidencePoint& point : eval::confidence_curve(scored, method, thresholds)) {
+      curve.push_back({{"threshold", point.threshold},
+                       {"kept", point.kept},
+                       {"precision", point.precision() ? json(*point.precision()) : json(nullptr)},
+                       {"recall", point.recall() ? json(*point.recall()) : json(nullptr)}});
+    }
+    if (!curve.empty()) by_method[method]["confidence_curve"] = std::move(curve);
   }
   std::map<std::string, std::map<std::string, eval::MatchCounts>> class_counts;
   std::map<std::string, long> class_pairs;

@@ -2,7 +2,6 @@
 
 #include <fcntl.h>
 #include <signal.h>
-#include <sys/personality.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -108,9 +107,7 @@ ChildExtraction extract_in_child_process(const std::string& executable, const st
   ChildExtraction result;
   const auto start = std::chrono::steady_clock::now();
   // The child runs inside its own folder and sees only fixed relative names ("mesh.off",
-  // "out.json"): CGAL's result depends on the heap layout, and allocations sized by path lengths
-  // shift it, so the same mesh in another folder (or with another cache folder) gave a different
-  // skeleton.
+  // "out.json"), so its log and its crash output name nothing of the caller's layout.
   const fs::path work = fs::path(scratch_dir) / ("extract." + std::to_string(::getpid()) + "." +
                                                  std::to_string(counter.fetch_add(1)));
   std::error_code work_error;
@@ -121,8 +118,7 @@ ChildExtraction extract_in_child_process(const std::string& executable, const st
   fs::create_symlink(fs::absolute(mesh_path), work / mesh_link);
   const std::string out_path = (work / "out.json").string();
   const std::string log_path = (work / "log.txt").string();
-  // Exactly the extraction options, which are in the cache key: the child's heap layout (and so
-  // CGAL's skeleton) depends on its argument bytes, so nothing outside the key may reach it.
+  // Exactly the extraction options, which are in the cache key.
   const std::string options_text = options_to_json(options).dump();
   // Everything the child needs is prepared before fork(): after it, only async-signal-safe calls.
   std::vector<std::string> args = {executable,  kExtractWorkerCommand, "--mesh", mesh_link,
@@ -138,7 +134,6 @@ ChildExtraction extract_in_child_process(const std::string& executable, const st
     return result;
   }
   if (pid == 0) {
-    ::personality(ADDR_NO_RANDOMIZE);  // identical heap layout in every run (see header)
     if (log_fd >= 0) {
       ::dup2(log_fd, STDOUT_FILENO);
       ::dup2(log_fd, STDERR_FILENO);

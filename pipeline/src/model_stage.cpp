@@ -40,26 +40,12 @@ void take_payload(PreparedModel& model, const std::string& text, const std::stri
 }
 }  // namespace
 
-// The extraction child's skeleton depends on its heap layout, which depends on the executable's
-// code, so a cache entry is only reused by the same executable (a rebuild re-extracts).
-static const std::string& executable_fingerprint() {
-  static const std::string fingerprint = [] {
-    try {
-      ContentHasher hasher;
-      hasher.update_file(current_executable());
-      return hasher.hex();
-    } catch (const std::exception&) {
-      return std::string("unknown-executable");
-    }
-  }();
-  return fingerprint;
-}
-
 std::string skeleton_cache_key(const std::string& mesh_bytes_hash,
                                const mesh::SkeletonExtractionOptions& options) {
+  // No executable fingerprint: skeletons are the same bytes from any build (the MCF order is
+  // heap-independent), so a rebuild reuses the cache.
   json versions = {{"payload", kExtractionPayloadVersion},
-                   {"skeleton_json", kSkeletonJsonVersion},
-                   {"executable", executable_fingerprint()}};
+                   {"skeleton_json", kSkeletonJsonVersion}};
   return make_cache_key(mesh_bytes_hash, options_to_json(options).dump() + versions.dump(),
                         kExtractionPayloadVersion);
 }

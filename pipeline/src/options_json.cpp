@@ -51,6 +51,7 @@ void describe(V& v, SimplifySkeletonOptions& o) {
   v("prune_ratio", o.prune_ratio);
   v("merge_ratio", o.merge_ratio);
   v("sibling_ratio", o.sibling_ratio);
+  v("cluster_ratio", o.cluster_ratio);
   v("keep_largest_component", o.keep_largest_component);
   v("max_operations", o.max_operations);
 }

@@ -132,11 +132,13 @@ PairOutcome match_pair(int sequence, const PreparedModel& a, const PreparedModel
     const eval::PairScore score = eval::score_pair(a.labels, b.labels, returned);
     json list = json::array();
     for (std::size_t i = 0; i < pairs.size(); ++i) {
-      // Confidence: the share of the electors that hold the pair (0 without electors).
+      // Confidence: the share of the electors that hold the pair (0 without electors), divided
+      // by 1 + the search step that answered: a relaxed search's electors are weaker evidence.
       const double confidence =
           match.search.electors > 0
               ? std::min(1.0, static_cast<double>(pairs[i].votes) /
-                                  static_cast<double>(match.search.electors))
+                                  static_cast<double>(match.search.electors)) /
+                    (1.0 + match.search_step)
               : 0.0;
       list.push_back({{"p", pairs[i].p},
                       {"q", pairs[i].q},

@@ -337,3 +337,73 @@ TEST(ElectorsSearch, LevelOneHoldsOnlyJunctionPairs) {
 
 }  // namespace
 }  // namespace evbatch
+
+namespace evbatch {
+namespace {
+
+// The adaptive search: when the paper's bounds find too few electors, the relaxed steps answer,
+// and the result says which step did.
+TEST(AdaptiveSearch, RelaxedStepAnswersWhenThePapersBoundsFindNoElector) {
+  const NamedGraph a = quadruped({}, Eigen::Matrix3d::Identity(), 1.0);
+  const NamedGraph b = quadruped(bent_shape(), Eigen::Matrix3d::Identity(), 1.0);
+  MatchingOptions options;
+  options.search.epsilon_rd = 1e-3;  // no bent copy is this rigid: T4 kills level 4
+  options.adaptive.enabled = false;
+  const MatchResult paper = match_feature_graphs(a.graph, b.graph, options);
+  ASSERT_EQ(paper.search.electors, 0);
+  EXPECT_EQ(paper.search_step, 0);
+  EXPECT_TRUE(paper.electors_voting.pairs.empty());
+
+  options.adaptive.enabled = true;
+  options.adaptive.relax_factors = {10.0, 1000.0, 5000.0};
+  const MatchResult adaptive = match_feature_graphs(a.graph, b.graph, options);
+  EXPECT_GT(adaptive.search.electors, 0);
+  ASSERT_GE(adaptive.search_step, 1);
+  ASSERT_LE(adaptive.search_step, 3);
+  const double factor = options.adaptive.relax_factors[adaptive.search_step - 1];
+  EXPECT_DOUBLE_EQ(adaptive.epsilon_rd_used, 1e-3 * factor);
+  EXPECT_DOUBLE_EQ(adaptive.epsilon_c_used, options.search.epsilon_c * factor);
+  EXPECT_EQ(adaptive.elector_min_level_used, 4);
+  EXPECT_FALSE(adaptive.electors_voting.pairs.empty());
+}
+
+TEST(AdaptiveSearch, PairsWithElectorsKeepThePapersAnswer) {
+  const NamedGraph a = quadruped({}, Eigen::Matrix3d::Identity(), 1.0);
+  const NamedGraph b = quadruped(bent_shape(), Eigen::Matrix3d::Identity(), 1.3);
+  MatchingOptions off;
+  off.adaptive.enabled = false;
+  const MatchResult paper = match_feature_graphs(a.graph, b.graph, off);
+  const MatchResult adaptive = match_feature_graphs(a.graph, b.graph, MatchingOptions{});
+  ASSERT_GT(paper.search.electors, 0);
+  EXPECT_EQ(adaptive.search_step, 0);
+  EXPECT_EQ(adaptive.search.votes, paper.search.votes);
+  EXPECT_EQ(adaptive.electors_voting.pairs.size(), paper.electors_voting.pairs.size());
+}
+
+TEST(AdaptiveSearch, LevelThreeFallbackIsTheLastStep) {
+  const NamedGraph a = quadruped({}, Eigen::Matrix3d::Identity(), 1.0);
+  const NamedGraph b = quadruped(bent_shape(), Eigen::Matrix3d::Identity(), 1.0);
+  MatchingOptions options;
+  options.search.epsilon_rd = 1e-9;
+  options.adaptive.relax_factors = {1.5};  // still far too rigid for level 4
+  options.adaptive.min_electors = 1;
+  const MatchResult r = match_feature_graphs(a.graph, b.graph, options);
+  EXPECT_EQ(r.search_step, 2);  // relax_factors.size() + 1
+  EXPECT_EQ(r.elector_min_level_used, 3);
+  EXPECT_GT(r.search.electors, 0);  // level-3 sets: T1-T3 only
+}
+
+TEST(AdaptiveSearch, OptionsValidateThemselves) {
+  AdaptiveSearchOptions options;
+  EXPECT_NO_THROW(options.validate());
+  options.relax_factors = {2.0, 1.5};
+  EXPECT_THROW(options.validate(), std::invalid_argument);
+  options.relax_factors = {0.5};
+  EXPECT_THROW(options.validate(), std::invalid_argument);
+  options = {};
+  options.min_electors = 0;
+  EXPECT_THROW(options.validate(), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace evbatch

@@ -199,6 +199,71 @@ TEST(SimplifySkeleton, QuadrupedWithSpursAndClusterReachesThreeJunctionsEightTer
   EXPECT_EQ(total_vertices(result.skeleton), total_vertices(g));
 }
 
+// A body (junction with four long limbs) and a fifth limb: an arm of length 20 ending in a hand
+// junction with three fingers of lengths 2.8, 5 and 4.2 (the hand reaches 5 beyond its junction).
+SkeletonGraph body_with_hand(int* hand, int* longest_finger_tip) {
+  SkeletonGraph g;
+  const int body = add_node(&g, 0, 0, 1.0, 0);
+  add_arm(&g, body, -1, 0, 20, 0.3);
+  add_arm(&g, body, 0, 1, 20, 0.3);
+  add_arm(&g, body, 0, -1, 20, 0.3);
+  add_arm(&g, body, -1, 1, 20, 0.3);
+  *hand = add_arm(&g, body, 1, 0, 20, 0.3);
+  add_arm(&g, *hand, 1, 1, 2, 0.1);
+  *longest_finger_tip = add_arm(&g, *hand, 1, 0, 5, 0.1);
+  add_arm(&g, *hand, 1, -1, 3, 0.1);
+  return g;
+}
+
+SimplifySkeletonOptions clusters_only(double ratio) {
+  SimplifySkeletonOptions options;
+  options.prune_ratio = 0.0;
+  options.merge_ratio = 0.0;
+  options.sibling_ratio = 0.0;
+  options.cluster_ratio = ratio;
+  return options;
+}
+
+TEST(SimplifySkeleton, TipClusterBecomesOneBranchToItsFarthestTip) {
+  int hand = -1, tip = -1;
+  const SkeletonGraph g = body_with_hand(&hand, &tip);
+  // Reach beyond the hand 5 over a stem of 20: ratio 0.25.
+  const auto result = simplify_skeleton(g, clusters_only(0.3));
+  EXPECT_EQ(result.clusters_collapsed, 1);
+  EXPECT_EQ(result.junctions_before, 2);
+  EXPECT_EQ(result.terminals_before, 7);
+  EXPECT_EQ(result.junctions_after, 1);
+  EXPECT_EQ(result.terminals_after, 5);
+  // The kept branch ends at the longest finger's tip; the other fingers' vertices went to the
+  // hand node, so no vertex is lost.
+  const auto kept_tip = std::find(result.source_node.begin(), result.source_node.end(), tip);
+  EXPECT_NE(kept_tip, result.source_node.end());
+  const auto hand_out = std::find(result.source_node.begin(), result.source_node.end(), hand);
+  ASSERT_NE(hand_out, result.source_node.end());
+  EXPECT_EQ(result.skeleton.node_vertices[hand_out - result.source_node.begin()].size(), 1u + 2 + 3);
+  EXPECT_EQ(total_vertices(result.skeleton), total_vertices(g));
+  EXPECT_NO_THROW(result.skeleton.validate());
+}
+
+TEST(SimplifySkeleton, ClusterReachingFarAgainstItsStemStays) {
+  int hand = -1, tip = -1;
+  const SkeletonGraph g = body_with_hand(&hand, &tip);
+  // 0.25 is not below 0.2: a head on a neck of its own length is features, not one tip.
+  const auto result = simplify_skeleton(g, clusters_only(0.2));
+  EXPECT_EQ(result.clusters_collapsed, 0);
+  EXPECT_EQ(result.terminals_after, 7);
+}
+
+TEST(SimplifySkeleton, ClusterWithALoopThroughItsJunctionStays) {
+  int hand = -1, tip = -1;
+  SkeletonGraph g = body_with_hand(&hand, &tip);
+  // Close a loop from the hand's finger back to the body through a new path.
+  const int back = add_arm(&g, tip, 0, 1, 2, 0.1);
+  g.edges.emplace_back(back, 21);  // node 21: on the arm at y = 20 (second limb's tip side)
+  const auto result = simplify_skeleton(g, clusters_only(0.3));
+  EXPECT_EQ(result.clusters_collapsed, 0);
+}
+
 TEST(SimplifySkeleton, IsDeterministic) {
   SkeletonGraph g;
   const int a = add_node(&g, 0, 0, 1.0, 0);
@@ -212,6 +277,12 @@ TEST(SimplifySkeleton, IsDeterministic) {
   EXPECT_EQ(first.skeleton.edges, second.skeleton.edges);
   EXPECT_EQ(first.skeleton.node_vertices, second.skeleton.node_vertices);
   EXPECT_EQ(first.source_node, second.source_node);
+}
+
+TEST(SimplifySkeleton, RejectsNegativeClusterRatio) {
+  int hand = -1, tip = -1;
+  const SkeletonGraph g = body_with_hand(&hand, &tip);
+  EXPECT_THROW((void)simplify_skeleton(g, clusters_only(-0.1)), std::invalid_argument);
 }
 
 TEST(SimplifySkeleton, RejectsBadInput) {

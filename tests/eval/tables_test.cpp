@@ -179,3 +179,75 @@ TEST(TablesTest, PoolCounts) {
 
 }  // namespace
 }  // namespace evbatch::eval
+
+namespace evbatch::eval {
+namespace {
+
+TEST(TablesTest, CoveragePoolsModelsWithLandmarks) {
+  const std::vector<ModelCoverage> models = {
+      {"b", "cow", 11, 10}, {"a", "horse", 11, 11}, {"c", "cow", 0, 0}};  // c: no landmarks
+  const PooledCoverage pooled = pool_coverage(models);
+  EXPECT_EQ(pooled.models, 2);
+  EXPECT_EQ(pooled.landmarks, 22);
+  EXPECT_EQ(pooled.labelled, 21);
+  EXPECT_DOUBLE_EQ(*pooled.share(), 21.0 / 22.0);
+  EXPECT_DOUBLE_EQ(*pooled.labelled_per_model(), 10.5);
+  EXPECT_FALSE(pool_coverage({}).share().has_value());
+  EXPECT_EQ(coverage_table_markdown(models),
+            "| model | class | landmarks | labelled | coverage |\n"
+            "| --- | --- | --- | --- | --- |\n"
+            "| a | horse | 11 | 11 | 1.000 |\n"
+            "| b | cow | 11 | 10 | 0.909 |\n"
+            "| all (2 models) |  | 22 | 21 | 0.955 |\n"
+            "| labelled per model |  |  |  | 10.500 |\n");
+}
+
+TEST(TablesTest, SearchStepsAndEmptyPairs) {
+  EXPECT_EQ(search_step_table_csv({{0, 3}, {2, 1}}),
+            "search step,pairs,share\n0,3,0.750\n2,1,0.250\n");
+  std::vector<ScoredPair> pairs = make_pairs();
+  // cat_2__cow3 returned 1 pair: not empty. Make one empty with 4 shared landmarks, one with 3.
+  ScoredPair empty4;
+  empty4.a = "x";
+  empty4.b = "y";
+  empty4.by_method["electors_voting"] = MatchCounts{0, 0, 0, 4};
+  ScoredPair empty3 = empty4;
+  empty3.b = "z";
+  empty3.by_method["electors_voting"] = MatchCounts{0, 0, 0, 3};
+  pairs.push_back(empty4);
+  pairs.push_back(empty3);
+  EXPECT_EQ(empty_pairs(pairs, "electors_voting"), std::vector<std::string>{"x__y"});
+  EXPECT_TRUE(empty_pairs(pairs, "best_elector").empty());
+}
+
+TEST(TablesTest, ConfidenceCurveKeepsPairsAtOrAboveTheThreshold) {
+  ScoredPair pair;
+  pair.a = "a";
+  pair.b = "b";
+  pair.by_method["electors_voting"] = MatchCounts{2, 3, 4, 5};
+  pair.rated["electors_voting"] = {{0.9, Verdict::kCorrect},
+                                   {0.5, Verdict::kWrong},
+                                   {0.3, Verdict::kCorrect},
+                                   {0.1, Verdict::kNotJudged}};
+  const std::vector<ConfidencePoint> curve =
+      confidence_curve({pair}, "electors_voting", {0.0, 0.3, 0.6});
+  ASSERT_EQ(curve.size(), 3u);
+  EXPECT_EQ(curve[0].kept, 4);
+  EXPECT_DOUBLE_EQ(*curve[0].precision(), 2.0 / 3.0);
+  EXPECT_DOUBLE_EQ(*curve[0].recall(), 2.0 / 5.0);
+  EXPECT_EQ(curve[1].kept, 3);  // >= 0.3 keeps the 0.3 pair
+  EXPECT_DOUBLE_EQ(*curve[1].precision(), 2.0 / 3.0);
+  EXPECT_EQ(curve[2].kept, 1);
+  EXPECT_DOUBLE_EQ(*curve[2].precision(), 1.0);
+  EXPECT_DOUBLE_EQ(*curve[2].recall(), 1.0 / 5.0);
+  EXPECT_TRUE(confidence_curve({pair}, "best_elector", {0.0}).empty());
+  EXPECT_EQ(confidence_table_markdown({pair}, {"electors_voting", "best_elector"}, {0.0, 0.6}),
+            "| confidence >= | electors_voting kept | electors_voting precision | "
+            "electors_voting recall |\n"
+            "| --- | --- | --- | --- |\n"
+            "| 0.00 | 4 | 0.667 | 0.400 |\n"
+            "| 0.60 | 1 | 1.000 | 0.200 |\n");
+}
+
+}  // namespace
+}  // namespace evbatch::eval

@@ -5,6 +5,9 @@
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
+#include <string>
+#include <thread>
+#include <vector>
 
 #include "evbatch/core/simplify_skeleton.h"
 #include "evbatch/mesh/read_mesh.h"
@@ -18,6 +21,19 @@ using testing::append;
 using testing::ellipsoid;
 using testing::TempDir;
 using testing::tetrahedron;
+
+// A mesh with its vertex order reversed and its triangles rotated: the same surface, listed
+// differently, so the skeletoniser's collapse order is exercised on more than the generator's
+// own numbering.
+TriangleMesh punch_one_hole_free(TriangleMesh mesh) {
+  const int n = static_cast<int>(mesh.vertices.size());
+  std::reverse(mesh.vertices.begin(), mesh.vertices.end());
+  for (auto& t : mesh.triangles) {
+    for (int& v : t) v = n - 1 - v;
+    std::rotate(t.begin(), t.begin() + 1, t.end());
+  }
+  return mesh;
+}
 
 // Every input vertex appears in exactly one node's list.
 void expect_vertex_partition(const SkeletonGraph& graph, int input_vertices) {
@@ -156,23 +172,55 @@ TEST(ExtractSkeleton, EllipsoidGivesAPathAlongTheLongAxis) {
   EXPECT_EQ(simplified.terminals_after, 2);
 }
 
-TEST(ExtractSkeleton, RepeatedInProcessExtraction) {
-  // CGAL 5.5 orders MCF edge collapses by heap address, so a second run in the same process may
-  // differ; the lead isolates extractions in child processes. This records what happens here.
-  const TriangleMesh mesh = ellipsoid(3, 1, 1, 16, 24);
-  const auto first = extract_skeleton(mesh, {});
-  const auto second = extract_skeleton(mesh, {});
-  bool same = first.skeleton.node_count() == second.skeleton.node_count() &&
-              first.skeleton.edges == second.skeleton.edges &&
-              first.skeleton.node_vertices == second.skeleton.node_vertices;
-  for (int i = 0; same && i < first.skeleton.node_count(); ++i) {
-    same = first.skeleton.nodes[i].position == second.skeleton.nodes[i].position;
+// The skeleton's bytes: every node position, radius and vertex list, and the edges.
+std::string skeleton_bytes(const SkeletonGraph& graph) {
+  std::string out;
+  auto put = [&out](const void* data, std::size_t size) {
+    out.append(static_cast<const char*>(data), size);
+  };
+  for (const auto& node : graph.nodes) {
+    put(node.position.data(), 3 * sizeof(double));
+    put(&node.radius, sizeof(double));
   }
-  RecordProperty("in_process_repeat_identical", same ? "yes" : "no");
-  std::cout << "in-process repeat identical: " << (same ? "yes" : "no") << "\n";
-  // Whatever the ordering, both are valid skeletons of the same shape.
-  expect_vertex_partition(first.skeleton, static_cast<int>(mesh.vertices.size()));
-  expect_vertex_partition(second.skeleton, static_cast<int>(mesh.vertices.size()));
+  for (const auto& [a, b] : graph.edges) {
+    put(&a, sizeof a);
+    put(&b, sizeof b);
+  }
+  for (const auto& list : graph.node_vertices) {
+    const std::size_t n = list.size();
+    put(&n, sizeof n);
+    put(list.data(), n * sizeof(int));
+  }
+  return out;
+}
+
+// MCF's edge collapses follow halfedge ids, not heap addresses (internal/deterministic_mcf.h):
+// the same mesh gives the same skeleton bytes however the heap was used before, in the same
+// process, and on another thread. A CGAL upgrade that changes the internals this relies on
+// fails here.
+TEST(ExtractSkeleton, DeterministicAcrossHeapLayouts) {
+  const TriangleMesh mesh = punch_one_hole_free(ellipsoid(3, 1, 1, 20, 28));
+  const std::string first = skeleton_bytes(extract_skeleton(mesh, {}).skeleton);
+  // A different allocation history: blocks of many sizes kept alive across the next run.
+  std::vector<std::vector<char>> clutter;
+  for (int i = 0; i < 2000; ++i) clutter.emplace_back(static_cast<std::size_t>(16 + (i * 37) % 4000));
+  const std::string second = skeleton_bytes(extract_skeleton(mesh, {}).skeleton);
+  clutter.erase(clutter.begin(), clutter.begin() + 1000);
+  std::string third;
+  std::thread worker([&] { third = skeleton_bytes(extract_skeleton(mesh, {}).skeleton); });
+  worker.join();
+  EXPECT_FALSE(first.empty());
+  EXPECT_EQ(first, second) << "after other allocations";
+  EXPECT_EQ(first, third) << "on another thread";
+
+  // The wrap and mend paths too (alpha wrap, soup repair, hole filling before remeshing).
+  for (const auto& broken : broken_cases()) {
+    SCOPED_TRACE(broken.name);
+    const std::string once = skeleton_bytes(extract_skeleton(broken.mesh, {}).skeleton);
+    clutter.emplace_back(std::size_t{12345});
+    const std::string again = skeleton_bytes(extract_skeleton(broken.mesh, {}).skeleton);
+    EXPECT_EQ(once, again);
+  }
 }
 
 TEST(ExtractSkeleton, RealSmalMesh) {

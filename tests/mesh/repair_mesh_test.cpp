@@ -171,7 +171,14 @@ TEST(RemeshMesh, ReachesTheVertexBudgetAndStaysClosed) {
     const RemeshResult result = remesh_mesh(mesh, options);
     ASSERT_TRUE(result.remeshed) << result.note;
     EXPECT_EQ(result.vertices_before, static_cast<int>(mesh.vertices.size()));
-    EXPECT_NEAR(result.vertices_after, 800, 800 * 0.35);  // "about": CGAL keeps edges in [0.8 L, 1.33 L]
+    // Adaptive: the edge collapse stops at the budget. Uniform: "about" (CGAL keeps edges in
+    // [0.8 L, 1.33 L], so the count lands above the budget, more so without relaxation).
+    if (adaptive) {
+      EXPECT_NEAR(result.vertices_after, 800, 800 * 0.05);
+    } else {
+      EXPECT_GE(result.vertices_after, 800 * 0.8);
+      EXPECT_LE(result.vertices_after, 800 * 1.5);
+    }
     EXPECT_EQ(result.vertices_after, static_cast<int>(result.mesh.vertices.size()));
     EXPECT_GT(result.target_edge_length, 0.0);
     EXPECT_TRUE(check_mesh(result.mesh).closed_manifold_single_component());

@@ -69,7 +69,8 @@ TEST(OptionsJson, ExtractionOptionsMatchTheStageOptionsSubset) {
   const json whole = options_to_json(stage);
   EXPECT_EQ(extraction.at("mcf"), whole.at("mcf"));
   EXPECT_EQ(extraction.at("repair"), whole.at("repair"));
-  EXPECT_EQ(extraction.size(), 2u);  // only what the cached extraction depends on
+  EXPECT_EQ(extraction.at("remesh"), whole.at("remesh"));
+  EXPECT_EQ(extraction.size(), 3u);  // only what the cached extraction depends on
 }
 
 TEST(OptionsJson, DefaultsAppearInTheJson) {

@@ -4,7 +4,6 @@
 #include <CGAL/AABB_tree.h>
 #include <CGAL/AABB_triangle_primitive.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
-#include <CGAL/Mean_curvature_flow_skeletonization.h>
 #include <CGAL/Surface_mesh.h>
 
 #include <algorithm>
@@ -12,14 +11,16 @@
 #include <cmath>
 #include <limits>
 
+#include "internal/deterministic_mcf.h"
+
 namespace evbatch::mesh {
 namespace {
 
 using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
 using Point = Kernel::Point_3;
 using Triangle = Kernel::Triangle_3;
-using Mesh = CGAL::Surface_mesh<Point>;
-using Skeletonization = CGAL::Mean_curvature_flow_skeletonization<Mesh>;
+using Mesh = internal::McfInputMesh;
+using Skeletonization = internal::Skeletonization;
 using Skeleton = Skeletonization::Skeleton;
 using TriangleIterator = std::vector<Triangle>::const_iterator;
 using Primitive = CGAL::AABB_triangle_primitive<Kernel, TriangleIterator>;

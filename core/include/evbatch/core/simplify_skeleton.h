@@ -21,6 +21,17 @@ struct SimplifySkeletonOptions {
   // sibling_ratio x the junction's radius are one feature split in two (an open mouth, a forked
   // tip): the shorter branch is pruned (dimensionless; 0 disables).
   double sibling_ratio = 1.0;
+  // A cluster of tips at the end of a long branch (the fingers of a hand, the toes of a foot) is
+  // one feature: when a pendant subtree hangs from a junction through a stem (the chain to the
+  // subtree's first junction) and reaches no farther beyond its first junction than
+  // cluster_ratio x the stem's length, the subtree becomes one terminal branch, the one to its
+  // tip farthest from the junction (dimensionless; 0 disables). Pendant: the subtree holds fewer
+  // terminals than the rest of the skeleton and no cycle through the junction. Applied after the
+  // other operations, smallest ratio first. 0.3: chosen on SMAL_r half A among 0.2-0.7 (0.933,
+  // 0.939, 0.940, 0.919, 0.800 at 0.2, 0.3, 0.35, 0.4, 0.5: heads collapse from 0.4 on),
+  // confirmed on half B (0.907 -> 0.910), the zoo (0.395 -> 0.424) and the humans (0.604 ->
+  // 0.683, FAUST's open hands).
+  double cluster_ratio = 0.3;
   // Drop every component but the one with the most nodes (ties: lowest node index).
   bool keep_largest_component = true;
   // Upper bound on prune/merge rounds; each round removes one branch or merges one pair.
@@ -42,6 +53,7 @@ struct SimplifySkeletonResult {
   int sibling_branches_pruned = 0;
   int nodes_pruned = 0;
   int junctions_merged = 0;  // merge operations (each joins two junctions and their path)
+  int clusters_collapsed = 0;  // tip clusters made one terminal branch (cluster_ratio)
 };
 
 // Preconditions (std::invalid_argument): graph.validate() passes; ratios finite and >= 0.

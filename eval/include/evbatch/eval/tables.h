@@ -107,6 +107,21 @@ struct PooledCoverage {
 [[nodiscard]] std::string coverage_table_markdown(const std::vector<ModelCoverage>& models);
 [[nodiscard]] std::string coverage_table_csv(const std::vector<ModelCoverage>& models);
 
+// One point of a method's precision/recall-by-confidence curve: the pairs with confidence >= t.
+struct ConfidencePoint {
+  double threshold = 0.0;
+  long kept = 0;          // returned pairs kept
+  long correct = 0;
+  long judged = 0;
+  long ground_truth = 0;  // all ground-truth pairs of the pairs the method scored
+  [[nodiscard]] std::optional<double> precision() const;
+  [[nodiscard]] std::optional<double> recall() const;
+};
+// The curve of `method` at each threshold (ascending as given); empty when no pair rates it.
+[[nodiscard]] std::vector<ConfidencePoint> confidence_curve(const std::vector<ScoredPair>& pairs,
+                                                            const std::string& method,
+                                                            const std::vector<double>& thresholds);
+
 // Precision and recall when only the pairs with confidence >= t are kept, for each threshold t
 // (ascending) and each method that rates its pairs: columns threshold, then per method its
 // kept pairs, precision and recall (pooled; recall against all ground-truth pairs).

@@ -1,9 +1,9 @@
 #pragma once
-// Skeleton extraction in a fresh child process (issue #3, determinism). CGAL 5.5's mean
-// curvature flow orders edge collapses by heap address, so a second extraction in one process,
-// or one beside other threads, can give a different skeleton. A fresh process with address-space
-// randomisation disabled allocates identically every time; it also isolates CGAL crashes and
-// hangs (killed at the timeout) from the batch.
+// Skeleton extraction in a fresh child process. The skeleton itself does not depend on the
+// process (core/mesh orders MCF's collapses by halfedge id, not heap address), so a child and an
+// in-process extraction give the same bytes; the child is for what it isolates: a CGAL crash (a
+// segfault in a CGAL routine fails that model, not the batch) and a hang (killed at the
+// per-model timeout).
 
 #include <nlohmann/json.hpp>
 #include <string>
@@ -13,9 +13,9 @@
 namespace evbatch::pipeline {
 
 inline constexpr const char* kExtractWorkerCommand = "__extract-skeleton";
-// 2: the child runs in its own folder with fixed-length paths (heap layout independent of the
-// mesh's and the cache's paths).
-inline constexpr int kExtractionPayloadVersion = 3;
+// Version of the extraction payload and of what makes it: 4 = repair by defect, remeshing,
+// heap-independent MCF.
+inline constexpr int kExtractionPayloadVersion = 4;
 
 struct ChildExtraction {
   bool ok = false;

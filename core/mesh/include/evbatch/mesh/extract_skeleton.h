@@ -25,12 +25,11 @@ struct McfSkeletonOptions {
   double area_variation_factor = 0.0001;
   // Velocity weight w_H of the flow: larger = better mesh quality, slower (CGAL 0.1).
   double quality_speed_tradeoff = 0.1;
-  // Medial attraction weight w_M (CGAL 0.2); used when is_medially_centered. 0.3 since session
-  // 4: skeletons nearer the medial axis match far better across species (SMAL_r with
-  // prune_ratio 0.5: 0.841 / 0.841 against 0.784 / 0.792, both halves; zoo 0.382 / 0.294 against
-  // 0.261 / 0.221; measured before the refinement's handedness term), at 1-3 points within the
-  // cow and feline families (README ablation).
-  double medially_centered_speed_tradeoff = 0.3;
+  // Medial attraction weight w_M (CGAL 0.2); used when is_medially_centered. 0.8 with the
+  // adaptive remeshing (RemeshOptions): chosen on SMAL_r half A among 0.5-1.0 (0.874, 0.889,
+  // 0.874, 0.933, 0.897, 0.900 pooled final precision), confirmed on half B (0.907); MCF is
+  // chaotic in it, so neighbours differ by up to 0.04 (docs/skeletons.md).
+  double medially_centered_speed_tradeoff = 0.8;
   // Attract the flow to the Voronoi poles so the skeleton is medially centred (CGAL true).
   bool is_medially_centered = true;
 };
