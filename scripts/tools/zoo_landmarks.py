@@ -70,7 +70,9 @@ MODELS = {
         'nose': ext([0, -0.5, 1], [-0.33, 0.05, 0.25], 0.15),
         'left_horn': 5929, 'right_horn': 5926, 'tail_tip': 6193,
         'left_fore_foot': 22, 'right_fore_foot': 37, 'left_hind_foot': 114, 'right_hind_foot': 251,
-        'front_junction': ring([-0.15, 0.05, 0], [1, 0, 0], 0.2),
+        # Area centroid of the x = -0.15 cross-section: the ring's vertex centroid lay 0.019 from
+        # the surface (docs/zoo_failures.md).
+        'front_junction': pt([-0.15, 0.01683, -0.041998]),
         'back_junction': ring([0.25, 0.05, 0], [1, 0, 0], 0.2),
         'head_junction': ring([-0.31, 0.12, 0.16], [0, 1, 0], 0.1)}),
     'camel': dict(mesh='camel.off', up=[0, 1, 0], forward=[0, 0, 1], center=[0, 0, 0], lm={
@@ -123,7 +125,9 @@ MODELS = {
     'armadillo': dict(mesh='armadillo.off', up=[0, 1, 0], forward=[0, 0, -1], center=[0, 0, 0], lm={
         'head': ext([0, 1, -0.3], [0, 75, -10], 20), 'left_ear': 3819, 'right_ear': 5459, 'tail_tip': 9793,
         'left_hand': 1, 'right_hand': 969, 'left_foot': 15759, 'right_foot': 16958,
-        'upper_junction': ring([0, 55, 0], [0, 1, 0], 35),
+        # Area centroid of the y = 55 cross-section: the ring's vertex centroid lay 2.3 from the
+        # chest surface (docs/zoo_failures.md).
+        'upper_junction': pt([-1.809901, 55.0, 3.274961]),
         'lower_junction': ring([0, 10, 10], [0, 1, 0], 40, 1.5)}),
 }
 
