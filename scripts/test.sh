@@ -9,8 +9,11 @@ BUILD_DIR=${BUILD_DIR:-$root/build-test} bash "$root/scripts/build.sh" -DEVBATCH
 build_dir=${BUILD_DIR:-$root/build-test}
 (cd "$build_dir" && ctest --output-on-failure --timeout 1200 -j "${JOBS:-2}")
 
-# The benchmark regression checker's own tests (standard-library Python).
+# The benchmark regression checker's and the robustness benchmark's own tests (standard-library
+# Python; the latter drives build_dir's evbatch_mesh_variant on meshes it writes itself).
 python3 "$root/scripts/tests/test_bench_compare.py"
+EVBATCH_MESH_VARIANT="$build_dir/core/mesh/evbatch_mesh_variant" \
+  python3 "$root/scripts/tests/test_robustness.py"
 
 # The report in a real browser: a small real zoo run, then headless Chromium loads every page,
 # checks for console errors and broken links, and saves screenshots.
