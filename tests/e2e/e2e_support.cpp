@@ -27,8 +27,8 @@ std::string evbatch_binary() { return EVBATCH_BINARY; }
 namespace {
 
 pid_t spawn(const std::vector<std::string>& args, const fs::path& out_path,
-            const fs::path& err_path, bool own_group) {
-  std::vector<std::string> full = {evbatch_binary()};
+            const fs::path& err_path, bool own_group, const std::string& binary = "") {
+  std::vector<std::string> full = {binary.empty() ? evbatch_binary() : binary};
   full.insert(full.end(), args.begin(), args.end());
   std::vector<char*> argv;
   for (std::string& a : full) argv.push_back(a.data());
@@ -67,12 +67,13 @@ std::string unique_name(const std::string& tag) {
 
 }  // namespace
 
-ProcessResult run_evbatch(const std::vector<std::string>& args, const fs::path& scratch) {
+ProcessResult run_evbatch(const std::vector<std::string>& args, const fs::path& scratch,
+                          const std::string& binary) {
   fs::create_directories(scratch);
   const std::string name = unique_name("evbatch");
   const fs::path out_path = scratch / (name + ".stdout");
   const fs::path err_path = scratch / (name + ".stderr");
-  const pid_t pid = spawn(args, out_path, err_path, false);
+  const pid_t pid = spawn(args, out_path, err_path, false, binary);
   int status = 0;
   while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
   }

@@ -28,8 +28,9 @@ struct ProcessResult {
 };
 
 // Runs evbatch with `args` and waits for it; stdout and stderr go through files (no pipe limits).
+// `binary` replaces evbatch_binary() when given (e.g. a copy standing for another build).
 [[nodiscard]] ProcessResult run_evbatch(const std::vector<std::string>& args,
-                                        const fs::path& scratch);
+                                        const fs::path& scratch, const std::string& binary = "");
 
 // A running evbatch in its own process group (so its extraction children can be killed with it).
 class RunningEvbatch {

@@ -1,8 +1,10 @@
-// End-to-end batch runs of the evbatch binary on real meshes (issue #4, "What it must show"):
+// End-to-end batch runs of the evbatch binary on real meshes:
 // outputs and the summary, the skeleton cache, broken inputs, kill-and-resume, thread-count
 // independence and a corrupt cache entry. Skips when the meshes are absent.
 
 #include <gtest/gtest.h>
+
+#include <fstream>
 #include <signal.h>
 
 #include <chrono>
@@ -191,6 +193,39 @@ TEST(E2eRun, SmallZooRunAndCachedRerun) {
   EXPECT_EQ(again.at("cache_hits").get<int>(), 3);
   EXPECT_TRUE(same_outputs(dir / "first", out));
   EXPECT_EQ(summary_figures(again), summary_figures(summary));
+}
+
+// Skeletons do not depend on the executable (MCF's order is heap-independent), so the cache key
+// holds no executable hash: another build, here a copy of the binary with other bytes, reuses
+// every cached skeleton and writes the same outputs.
+TEST(E2eRun, ARebuiltBinaryReusesTheSkeletonCache) {
+  REQUIRE_ZOO(meshes);
+  TempDir dir("rebuilt");
+  const json models = json::array(
+      {model_entry("cow", meshes / "cow.off", zoo_landmarks("cow"), "quadruped"),
+       model_entry("triceratops", meshes / "triceratops.off", zoo_landmarks("triceratops"),
+                   "quadruped")});
+  const fs::path config = write_run_config(dir.path(), models, "rebuilt");
+  const fs::path cache = dir / "cache";
+  const json first = run_ok(run_args(config, dir / "first", cache, 2), dir / "logs", dir / "first");
+  ASSERT_FALSE(first.empty());
+  EXPECT_EQ(first.at("extractions").get<int>(), 2);
+
+  const fs::path rebuilt = dir / "evbatch-rebuilt";
+  fs::copy_file(evbatch_binary(), rebuilt);
+  {
+    std::ofstream append(rebuilt, std::ios::binary | std::ios::app);
+    append << "a different build";
+  }
+  fs::permissions(rebuilt, fs::perms::owner_all, fs::perm_options::add);
+  ASSERT_NE(read_bytes(rebuilt), read_bytes(evbatch_binary()));
+  const ProcessResult r =
+      run_evbatch(run_args(config, dir / "second", cache, 2), dir / "logs", rebuilt.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json second = read_json(dir / "second" / "summary.json");
+  EXPECT_EQ(second.at("extractions").get<int>(), 0);
+  EXPECT_EQ(second.at("cache_hits").get<int>(), 2);
+  EXPECT_TRUE(same_outputs(dir / "first", dir / "second"));
 }
 
 TEST(E2eRun, BrokenMeshAndBrokenAnnotationAmongGoodModels) {

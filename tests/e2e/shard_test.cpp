@@ -1,4 +1,4 @@
-// Sharded runs (issue #7): `evbatch --shard K/N` for K = 1..N followed by `evbatch merge` writes
+// Sharded runs: `evbatch --shard K/N` for K = 1..N followed by `evbatch merge` writes
 // the bytes of a single run; a missing or incomplete shard is an error naming it; shards that
 // share one skeleton cache (running at the same time) leave it intact. Skips without the zoo.
 

@@ -1,4 +1,4 @@
-# HTML report (issue #5): unit tests on a small fixture run, and a driver that writes the report of
+# HTML report: unit tests on a small fixture run, and a driver that writes the report of
 # an existing output folder (used by scripts/report-screenshots.sh).
 find_package(nlohmann_json 3.2 REQUIRED)
 

@@ -1,5 +1,5 @@
-// Makes one deterministic variant of a mesh for the robustness benchmark (issue #16,
-// docs/robustness.md, driven by scripts/robustness): the same shape as a different mesher,
+// Makes one deterministic variant of a mesh for the robustness benchmark (docs/robustness.md,
+// driven by scripts/robustness): the same shape as a different mesher,
 // scanner or modeller might have made it.
 //
 //   evbatch_mesh_variant --variant NAME --seed S --in MESH --out OUT.off

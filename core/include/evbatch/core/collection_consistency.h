@@ -23,7 +23,7 @@ struct CollectionConsistencyOptions {
   // Off is the paper: every pair keeps its own answer.
   bool enabled = true;
   // alpha: the support the direct answer gives its own pairs, in composed paths (each third
-  // model that agrees adds 1). Large values keep the direct answer. Session 5, SMAL_r (32 models,
+  // model that agrees adds 1). Large values keep the direct answer. Measured on SMAL_r (32 models,
   // 30 third models per pair): 2 / 4 / 6 / 8 gave 0.907 / 0.911 / 0.907 / 0.902 precision (with
   // min_support = alpha for 4, 6); run on either half alone (14 third models) 4 gives 0.888 and
   // 0.921 (2: 0.905, 0.923; 8: 0.845, 0.914); the zoo (5 third models per quadruped pair) needs

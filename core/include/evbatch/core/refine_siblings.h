@@ -18,7 +18,7 @@
 namespace evbatch {
 
 struct SiblingRefinementOptions {
-  // On by default since session 3: with the original positions (below) and the length term it
+  // On by default: with the original positions (below) and the length term it
   // raised SMAL_r from 0.756/0.766 to 0.783/0.790 (precision/recall; 0.778/0.784 without the
   // length term), both halves and every family up or equal, the zoo up (docs/ablation_*.md).
   // Off is the paper.
@@ -27,7 +27,7 @@ struct SiblingRefinementOptions {
   // model positions (R from the matched pairs, so no shared orientation is assumed), true = the
   // MDS pose-normalised embedding T4 uses (§4.2). The embedding kept a left/right sense poorly
   // and cost the cow family 0.04; even with the rotation fitted to the ground truth it reached
-  // only 0.80 (session 3), so direction cues alone cannot settle heads (see README).
+  // only 0.80, so direction cues alone cannot settle heads (see README).
   bool use_embedding = false;
   // A group is re-assigned only when its cost (sum over its pairs of ||R d_p - d_q||^2 for the
   // unit directions d, in [0, 4] per pair, minus the vote term, plus the length term below)

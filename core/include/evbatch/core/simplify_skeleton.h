@@ -11,8 +11,8 @@ namespace evbatch {
 struct SimplifySkeletonOptions {
   // A terminal branch (terminal ... degree-2 nodes ... junction) is pruned when its skeletal
   // length is below prune_ratio x the junction's radius (dimensionless; 0 disables pruning).
-  // 0.5 since session 4 (with MCF's medial weight 0.3 the skeletons have fewer spurs, and short
-  // real tips such as ears survive: +0.010 on SMAL_r, both halves; it was 1.0).
+  // 0.5: with a medially centred MCF the skeletons have few spurs, and short real tips such as
+  // ears survive (+0.010 on SMAL_r against 1.0, both halves).
   double prune_ratio = 0.5;
   // Two junctions joined by a path of degree-2 nodes shorter than merge_ratio x the larger of
   // their radii become one node (dimensionless; 0 disables merging).

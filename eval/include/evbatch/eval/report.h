@@ -1,5 +1,5 @@
 #pragma once
-// Self-contained HTML report of a finished evbatch run (issue #5): reads the run's JSON files
+// Self-contained HTML report of a finished evbatch run: reads the run's JSON files
 // (summary.json, models.json, pairs/*.json, skeletons/*.json) from an output folder and writes
 // <output_dir>/report/: index.html (run figures, per-method and per-class scores, failed models,
 // a precision/recall heatmap over all model pairs), heatmap tile pages for large runs, and one
