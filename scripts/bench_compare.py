@@ -23,11 +23,24 @@ Subcommands:
                better), "zoo/<label>/pairs_per_second" (pairs matched / wall, higher is
                better) and "zoo/<label>/matching_cpu_seconds" (the summary's summed per-pair
                matching time).
-  compare      --baseline FILE --current FILE [--margin 0.10]
+  quality-figures --summary SET=FILE [--summary SET=FILE ...] [--robustness FILE] --out FILE
+               Result quality of evbatch runs: per set and method "quality/<set>/<method>/
+               precision" and ".../recall", "quality/<set>/coverage" (landmark coverage), and
+               the cold run's extraction time per model "extraction/<set>/<model>/seconds"
+               (summary.json timings_seconds.extraction_per_model); with a robustness.json (from
+               scripts/robustness), "quality/robustness/<variant>/precision|recall|coverage".
+               Quality figures compare by absolute difference ("compare": "absolute").
+  compare      --baseline FILE --current FILE [--margin 0.10] [--quality-margin 0.01]
                Prints each common figure's ratio current/baseline; a figure is a regression when
                it got worse by more than the margin (lower-is-better: ratio > 1 + margin;
-               higher-is-better: ratio < 1 / (1 + margin)). Exit status 1 when any figure
-               regressed, 0 otherwise, 2 on unusable input.
+               higher-is-better: ratio < 1 / (1 + margin)); a quality figure ("compare":
+               "absolute") when it dropped by more than the quality margin (precision 0.91 ->
+               0.89 with the default 0.01). Exit status 1 when any figure regressed, 0
+               otherwise, 2 on unusable input.
+  history      --dir DIR
+               Every record in DIR (*.json) in date order -> DIR/index.html: one SVG plot per
+               figure (median against commit and date), grouped by the figure's first name
+               part; self-contained, no scripts, no network.
 
 Only the standard library is used, so any python3 >= 3.8 runs it.
 """
@@ -183,12 +196,51 @@ def validate_record(record, source="<record>"):
     return record
 
 
-def compare_records(baseline, current, margin):
+def quality_figure(value, unit="ratio", better="higher"):
+    """A figure measured once whose comparison is by absolute difference."""
+    figure = summarise([float(value)], unit, better)
+    figure["compare"] = "absolute"
+    return figure
+
+
+def quality_figures(summaries, robustness=None):
+    """summaries: {set: summary.json contents}; robustness: robustness.json contents."""
+    figures = {}
+    for name, summary in sorted(summaries.items()):
+        methods = summary.get("methods")
+        if not isinstance(methods, dict) or not methods:
+            raise RecordError(f"summary of {name!r}: no 'methods' figures")
+        for method, counts in sorted(methods.items()):
+            for key in ("precision", "recall"):
+                value = counts.get(key)
+                if isinstance(value, (int, float)):
+                    figures[f"quality/{name}/{method}/{key}"] = quality_figure(value)
+        share = (summary.get("coverage") or {}).get("share")
+        if isinstance(share, (int, float)):
+            figures[f"quality/{name}/coverage"] = quality_figure(share)
+        per_model = (summary.get("timings_seconds") or {}).get("extraction_per_model") or {}
+        for model, seconds in sorted(per_model.items()):
+            if isinstance(seconds, (int, float)) and seconds > 0:
+                figures[f"extraction/{name}/{model}/seconds"] = summarise([float(seconds)], "s",
+                                                                          "lower")
+    if robustness is not None:
+        variants = robustness.get("variants") if isinstance(robustness, dict) else None
+        if not isinstance(variants, dict) or "clean" not in robustness:
+            raise RecordError("robustness.json: expected 'clean' and 'variants'")
+        for variant, entry in sorted([("clean", robustness["clean"])] + list(variants.items())):
+            for key in ("precision", "recall", "coverage"):
+                value = entry.get(key)
+                if isinstance(value, (int, float)):
+                    figures[f"quality/robustness/{variant}/{key}"] = quality_figure(value)
+    return figures
+
+
+def compare_records(baseline, current, margin, quality_margin=0.01):
     """Returns a list of rows, one per figure in either record:
     {"name", "status": "ok" | "regression" | "improvement" | "new" | "missing",
      "baseline", "current", "ratio", "unit", "work_changed": [counter, ...]}."""
-    if not margin >= 0:
-        raise ValueError("margin must be >= 0")
+    if not margin >= 0 or not quality_margin >= 0:
+        raise ValueError("margins must be >= 0")
     rows = []
     base_figures = baseline["figures"]
     cur_figures = current["figures"]
@@ -203,6 +255,15 @@ def compare_records(baseline, current, margin):
             continue
         better = cur["better"]
         b, c = float(base["median"]), float(cur["median"])
+        if cur.get("compare") == "absolute":
+            # Quality: how much worse, in the figure's own units.
+            drop = (b - c) if better == "higher" else (c - b)
+            row["ratio"] = (c / b) if b != 0.0 else None
+            row["difference"] = c - b
+            row["status"] = ("regression" if drop > quality_margin else
+                             "improvement" if drop < -quality_margin else "ok")
+            rows.append(row)
+            continue
         if b == 0.0:
             ratio = 1.0 if c == 0.0 else math.inf
         else:
@@ -228,7 +289,7 @@ def compare_records(baseline, current, margin):
     return rows
 
 
-def format_rows(rows, margin):
+def format_rows(rows, margin, quality_margin=0.01):
     lines = []
     width = max([len(r["name"]) for r in rows] + [6])
     lines.append(f"{'figure':<{width}}  {'baseline':>12}  {'current':>12}  {'ratio':>7}  status")
@@ -236,15 +297,86 @@ def format_rows(rows, margin):
         def number(value):
             return "-" if value is None else f"{value:.4g}"
         ratio = "-" if r["ratio"] is None else f"{r['ratio']:.3f}"
+        if "difference" in r:
+            ratio = f"{r['difference']:+.3f}"
         status = r["status"].upper() if r["status"] == "regression" else r["status"]
         if r["work_changed"]:
             status += " (work changed: " + ", ".join(r["work_changed"]) + ")"
         lines.append(f"{r['name']:<{width}}  {number(r['baseline']):>12}  "
                      f"{number(r['current']):>12}  {ratio:>7}  {status} {r['unit']}")
     regressions = [r for r in rows if r["status"] == "regression"]
+    compared = sum(1 for r in rows if r["ratio"] is not None or "difference" in r)
     lines.append(f"{len(regressions)} regression(s) beyond {100 * margin:.0f}% "
-                 f"of {sum(1 for r in rows if r['ratio'] is not None)} compared figure(s)")
+                 f"(quality: {quality_margin:.3f} absolute) of {compared} compared figure(s)")
     return "\n".join(lines)
+
+
+def escape(text):
+    return (str(text).replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;")
+            .replace('"', "&quot;"))
+
+
+def figure_svg(name, points):
+    """points: [(label, value)] in record order -> one SVG line plot."""
+    width, height, left, right, top, bottom = 540, 190, 60, 36, 22, 46
+    values = [v for _, v in points]
+    low, high = min(values), max(values)
+    if high - low < 1e-12:
+        low, high = low - (abs(low) * 0.05 + 1e-3), high + (abs(high) * 0.05 + 1e-3)
+    pad = 0.08 * (high - low)
+    low, high = low - pad, high + pad
+    n = len(points)
+    def x(i):
+        return left + (0.5 if n == 1 else i / (n - 1)) * (width - left - right)
+    def y(v):
+        return top + (high - v) / (high - low) * (height - top - bottom)
+    out = [f'<svg width="{width}" height="{height}" role="img" aria-label="{escape(name)}">',
+           f'<text x="{left}" y="14" font-size="12">{escape(name)}</text>',
+           f'<rect x="{left}" y="{top}" width="{width - left - right}" '
+           f'height="{height - top - bottom}" fill="none" stroke="#999"/>']
+    for v in (low + pad, (low + high) / 2, high - pad):
+        out.append(f'<text x="{left - 4}" y="{y(v) + 4:.1f}" font-size="10" '
+                   f'text-anchor="end">{v:.4g}</text>')
+    out.append('<polyline fill="none" stroke="#1f77b4" stroke-width="1.5" points="' +
+               " ".join(f"{x(i):.1f},{y(v):.1f}" for i, (_, v) in enumerate(points)) + '"/>')
+    for i, (label, v) in enumerate(points):
+        out.append(f'<circle cx="{x(i):.1f}" cy="{y(v):.1f}" r="3" fill="#1f77b4">'
+                   f'<title>{escape(label)}: {v:.6g}</title></circle>')
+        commit, date = label.split(" ", 1)
+        out.append(f'<text x="{x(i):.1f}" y="{height - bottom + 14}" font-size="9" '
+                   f'text-anchor="middle">{escape(commit)}</text>')
+        out.append(f'<text x="{x(i):.1f}" y="{height - bottom + 26}" font-size="9" '
+                   f'text-anchor="middle">{escape(date)}</text>')
+    out.append("</svg>")
+    return "".join(out)
+
+
+def history_html(records):
+    """records: validated records -> the trend page (a string)."""
+    records = sorted(records, key=lambda r: (r.get("date", ""), r.get("commit", "")))
+    labels = [f"{str(r.get('commit', '?'))[:8]} {str(r.get('date', '?'))[:10]}" for r in records]
+    names = sorted({name for r in records for name in r["figures"]})
+    groups = {}
+    for name in names:
+        groups.setdefault(name.split("/", 1)[0], []).append(name)
+    parts = ["<!DOCTYPE html><html lang=\"en\"><head><meta charset=\"utf-8\">",
+             "<title>evbatch nightly trends</title><style>body{font-family:\"DejaVu Sans\","
+             "Helvetica,Arial,sans-serif;margin:1.5em}svg{margin:4px;background:#fff}"
+             "svg text{font-family:\"DejaVu Sans\",Helvetica,Arial,sans-serif}</style></head><body>",
+             f"<h1>evbatch nightly trends</h1><p>{len(records)} records, {len(names)} figures: "
+             "speed (medians; lower or higher is better as each figure says) and quality "
+             "(precision, recall, coverage) against commit and date.</p>"]
+    for group, members in sorted(groups.items()):
+        parts.append(f"<h2>{escape(group)}</h2><div>")
+        for name in members:
+            points = [(labels[i], float(r["figures"][name]["median"]))
+                      for i, r in enumerate(records) if name in r["figures"]]
+            unit = next(r["figures"][name].get("unit", "") for r in records if name in r["figures"])
+            better = next(r["figures"][name]["better"] for r in records if name in r["figures"])
+            parts.append(figure_svg(f"{name} ({unit}, {better} is better)", points))
+        parts.append("</div>")
+    parts.append("</body></html>\n")
+    return "".join(parts)
 
 
 def load_json(path):
@@ -274,6 +406,14 @@ def main(argv=None):
     cmp_.add_argument("--current", required=True)
     cmp_.add_argument("--margin", type=float, default=0.10,
                       help="allowed relative slowdown before a figure is flagged (default 0.10)")
+    cmp_.add_argument("--quality-margin", type=float, default=0.01,
+                      help="allowed absolute drop of a quality figure (default 0.01)")
+    qual = sub.add_parser("quality-figures", help="result quality of evbatch runs")
+    qual.add_argument("--summary", action="append", default=[], metavar="SET=FILE")
+    qual.add_argument("--robustness")
+    qual.add_argument("--out", required=True)
+    hist = sub.add_parser("history", help="render every record of a folder as a trend page")
+    hist.add_argument("--dir", required=True)
     args = parser.parse_args(argv)
     try:
         if args.command == "make-record":
@@ -309,16 +449,44 @@ def main(argv=None):
                 json.dump(figures, f, indent=1, sort_keys=True)
             print(f"bench_compare: {len(figures)} zoo figures from {len(runs)} runs")
             return 0
-        if args.margin < 0:
-            raise RecordError("--margin must be >= 0")
+        if args.command == "quality-figures":
+            summaries = {}
+            for item in args.summary:
+                name, sep, path = item.partition("=")
+                if not sep or not name or not path:
+                    raise RecordError(f"--summary {item!r}: expected SET=FILE")
+                summaries[name] = load_json(path)
+            robustness = load_json(args.robustness) if args.robustness else None
+            figures = quality_figures(summaries, robustness)
+            with open(args.out, "w", encoding="utf-8") as f:
+                json.dump(figures, f, indent=1, sort_keys=True)
+            print(f"bench_compare: {len(figures)} quality figures from {len(summaries)} runs")
+            return 0
+        if args.command == "history":
+            paths = sorted(os.path.join(args.dir, n) for n in os.listdir(args.dir)
+                           if n.endswith(".json")) if os.path.isdir(args.dir) else None
+            if paths is None:
+                raise RecordError(f"{args.dir}: not a folder")
+            records = [validate_record(load_json(p), p) for p in paths]
+            if not records:
+                raise RecordError(f"{args.dir}: no records (*.json)")
+            out = os.path.join(args.dir, "index.html")
+            tmp = out + ".tmp"
+            with open(tmp, "w", encoding="utf-8") as f:
+                f.write(history_html(records))
+            os.replace(tmp, out)
+            print(f"bench_compare: {out}: {len(records)} records")
+            return 0
+        if args.margin < 0 or args.quality_margin < 0:
+            raise RecordError("--margin and --quality-margin must be >= 0")
         baseline = validate_record(load_json(args.baseline), args.baseline)
         current = validate_record(load_json(args.current), args.current)
-        rows = compare_records(baseline, current, args.margin)
+        rows = compare_records(baseline, current, args.margin, args.quality_margin)
         print(f"baseline {baseline.get('commit', '?')} ({baseline.get('date', '?')}, "
               f"{baseline.get('machine', {}).get('cpu_model', '?')}) vs current "
               f"{current.get('commit', '?')} ({current.get('date', '?')}, "
               f"{current.get('machine', {}).get('cpu_model', '?')})")
-        print(format_rows(rows, args.margin))
+        print(format_rows(rows, args.margin, args.quality_margin))
         return 1 if any(r["status"] == "regression" for r in rows) else 0
     except RecordError as e:
         print(f"bench_compare: error: {e}", file=sys.stderr)

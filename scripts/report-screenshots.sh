@@ -4,13 +4,23 @@
 # and saves screenshots into docs/report/.
 #
 # Usage: scripts/report-screenshots.sh [RUN_DIR] [PAIR_STEM]
+#        scripts/report-screenshots.sh --page FILE NEEDLE...
 #   RUN_DIR    an evbatch output folder that holds report/ (default: out/zoo)
 #   PAIR_STEM  pair page to open, e.g. bull__cow (default: the first pair page with wrong pairs
 #              and a returned electors-voting pair)
+#   --page     checks one self-contained page the same way (no console errors, every NEEDLE in
+#              the DOM, no network or scripts), e.g. the nightly trend page
 # Environment: SCREENSHOT_DIR (default docs/report), CHROMIUM (default: chromium).
 # Installs Debian's chromium when missing and running as root.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+page_file=""
+if [[ ${1:-} == --page ]]; then
+  page_file=${2:?--page needs a file}
+  shift 2
+  page_needles=("$@")
+  set --
+fi
 run_dir=${1:-out/zoo}
 report="$run_dir/report"
 shots=${SCREENSHOT_DIR:-docs/report}
@@ -24,6 +34,7 @@ if ! command -v "$browser" >/dev/null; then
     exit 2
   fi
 fi
+if [[ -z $page_file ]]; then
 [[ -f "$report/index.html" ]] || { echo "report-screenshots: $report/index.html missing" >&2; exit 1; }
 
 pair=${2:-}
@@ -34,6 +45,7 @@ if [[ -z "$pair" ]]; then
     sort | head -n1 | xargs -r basename -s .html)
 fi
 [[ -n "$pair" && -f "$report/pairs/$pair.html" ]] || { echo "report-screenshots: no pair page '$pair'" >&2; exit 1; }
+fi
 
 profile=$(mktemp -d)
 trap 'rm -rf "$profile"' EXIT
@@ -63,6 +75,16 @@ check() {
     2>>"$log" >/dev/null || { echo "FAIL $name: screenshot failed" >&2; failures=$((failures + 1)); return; }
   echo "ok $name: $shots/$name.png ($(stat -c %s "$shots/$name.png") bytes)"
 }
+
+if [[ -n $page_file ]]; then
+  [[ -f $page_file ]] || { echo "report-screenshots: $page_file missing" >&2; exit 1; }
+  grep -qE 'https?://|<script|<link ' "$page_file" && {
+    echo "FAIL $page_file references the network or scripts" >&2; failures=$((failures + 1)); }
+  check "$(basename "$page_file" .html)" "$page_file" 1200 "${page_needles[@]}"
+  echo "report-screenshots: $page_file, $failures failures"
+  ((failures == 0))
+  exit
+fi
 
 start=$(date +%s.%N)
 # Every relative link of every report page must name an existing file (pages open from disk).

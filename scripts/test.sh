@@ -17,6 +17,7 @@ EVBATCH_MESH_VARIANT="$build_dir/core/mesh/evbatch_mesh_variant" \
 
 # The report in a real browser: a small real zoo run, then headless Chromium loads every page,
 # checks for console errors and broken links, and saves screenshots.
+export EVBATCH_ROOT="$root"
 report_run=$(mktemp -d)
 trap 'rm -rf "$report_run"' EXIT
 bash "$root/scripts/fetch-zoo-meshes.sh" "$root/data/zoo" >/dev/null
@@ -30,4 +31,31 @@ cat > "$report_run/zoo-small.json" <<JSON
 JSON
 "$build_dir/pipeline/evbatch" --config "$report_run/zoo-small.json" --quiet
 SCREENSHOT_DIR="$report_run/shots" bash "$root/scripts/report-screenshots.sh" "$report_run/out"
+
+# The nightly trend page from two records with quality figures (this run's summary, and the same
+# with precision 0.02 lower, which the comparison must flag), in the same headless Chromium.
+history="$report_run/history"
+mkdir -p "$history"
+python3 - "$report_run/out/summary.json" "$history" <<'PY'
+import copy, json, os, sys
+sys.path.insert(0, os.path.join(os.environ.get("EVBATCH_ROOT", "."), "scripts"))
+import bench_compare
+summary = json.load(open(sys.argv[1]))
+worse = copy.deepcopy(summary)
+for counts in worse["methods"].values():
+    if isinstance(counts.get("precision"), (int, float)):
+        counts["precision"] = max(0.0, counts["precision"] - 0.02)
+for i, (s, commit, date) in enumerate([(summary, "1111111", "2026-12-01T03:00:00+00:00"),
+                                       (worse, "2222222", "2026-12-02T03:00:00+00:00")]):
+    record = bench_compare.make_record(bench_compare.quality_figures({"zoo": s}), commit,
+                                       machine={"nproc": 2}, date=date)
+    json.dump(record, open(os.path.join(sys.argv[2], f"record-{i}.json"), "w"))
+PY
+if python3 "$root/scripts/bench_compare.py" compare --baseline "$history/record-0.json" \
+    --current "$history/record-1.json" >"$report_run/compare.txt"; then
+  echo "nightly comparison missed a 0.02 precision drop" >&2; cat "$report_run/compare.txt" >&2; exit 1
+fi
+bash "$root/scripts/nightly-bench" --history "$history"
+SCREENSHOT_DIR="$report_run/shots" bash "$root/scripts/report-screenshots.sh" --page \
+  "$history/index.html" "evbatch nightly trends" "quality/zoo/collection_consistency/precision" "<svg"
 echo "browser test: passed"

@@ -581,12 +581,14 @@ RunReport run_batch(const RunConfig& config, const RunOptions& options) {
   figures.threads = threads;
   double extraction_seconds = 0.0, feature_seconds = 0.0;
   json model_figures = json::array();
+  json extraction_per_model = json::object();  // models extracted in this run (not cache hits)
   for (int m : model_indices) {
     const PreparedModel& model = run.models[m];
     outputs.push_back(model_outputs(model));
     figures.extractions += model.extracted ? 1 : 0;
     figures.cache_hits += model.cache_hit ? 1 : 0;
     extraction_seconds += model.extraction_seconds;
+    if (model.extracted) extraction_per_model[model.spec.id] = model.extraction_seconds;
     feature_seconds += model.feature_seconds;
     model_figures.push_back({{"id", model.spec.id},
                              {"extracted", model.extracted},
@@ -596,6 +598,7 @@ RunReport run_batch(const RunConfig& config, const RunOptions& options) {
   }
   figures.timings_seconds = {{"total", seconds_since(run_start)},
                              {"extraction", extraction_seconds},
+                             {"extraction_per_model", extraction_per_model},
                              {"features", feature_seconds},
                              {"matching", run.totals.match_seconds},
                              {"pairs_stage_wall", run.pairs_stage_wall}};

@@ -211,5 +211,95 @@ class CommandLine(unittest.TestCase):
                               "zoo/threads_2/pairs_per_second"})
 
 
+
+def summary_with(precision, recall=0.9, coverage=0.97):
+    """A summary.json's quality-relevant part."""
+    return {"methods": {"collection_consistency": {"precision": precision, "recall": recall},
+                        "electors_voting": {"precision": precision - 0.05, "recall": recall - 0.05}},
+            "coverage": {"share": coverage},
+            "timings_seconds": {"extraction_per_model": {"cow": 0.8, "dog": 1.2}}}
+
+
+class QualityTest(unittest.TestCase):
+    def quality_record(self, precision, commit="abc123", date="2024-01-01T00:00:00+00:00"):
+        robustness = {"clean": {"precision": precision, "recall": 0.9, "coverage": 0.97},
+                      "variants": {"holes": {"precision": precision - 0.01, "recall": 0.89,
+                                             "coverage": 0.96}}}
+        figures = bench_compare.quality_figures({"smal_r": summary_with(precision),
+                                                 "zoo": summary_with(0.42, 0.44, 0.89)},
+                                                robustness)
+        figures.update(record_from(BASE_TIMES)["figures"])
+        return bench_compare.make_record(figures, commit=commit, machine={"nproc": 2}, date=date)
+
+    def test_quality_figures_per_set_method_and_model(self):
+        figures = self.quality_record(0.91)["figures"]
+        self.assertEqual(figures["quality/smal_r/collection_consistency/precision"]["median"], 0.91)
+        self.assertEqual(figures["quality/smal_r/collection_consistency/precision"]["compare"],
+                         "absolute")
+        self.assertEqual(figures["quality/zoo/coverage"]["median"], 0.89)
+        self.assertEqual(figures["quality/robustness/holes/precision"]["median"], 0.90)
+        self.assertEqual(figures["extraction/smal_r/dog/seconds"]["better"], "lower")
+
+    def test_injected_quality_drop_of_two_points_is_flagged(self):
+        base = self.quality_record(0.91)
+        current = self.quality_record(0.89)  # 0.02 lower: beyond the default 0.01
+        rows = {r["name"]: r for r in bench_compare.compare_records(base, current, 0.10)}
+        self.assertEqual(rows["quality/smal_r/collection_consistency/precision"]["status"],
+                         "regression")
+        self.assertEqual(rows["quality/robustness/holes/precision"]["status"], "regression")
+        self.assertEqual(rows["quality/zoo/collection_consistency/precision"]["status"], "ok")
+        # The relative speed margin would not see it: 0.89 / 0.91 is within 10%.
+        self.assertLess(0.91 / 0.89, 1.10)
+
+    def test_quality_change_within_the_margin_is_not_flagged(self):
+        rows = bench_compare.compare_records(self.quality_record(0.91),
+                                             self.quality_record(0.905), 0.10)
+        self.assertFalse([r for r in rows if r["status"] == "regression"])
+        rows = bench_compare.compare_records(self.quality_record(0.91),
+                                             self.quality_record(0.93), 0.10)
+        statuses = {r["name"]: r["status"] for r in rows}
+        self.assertEqual(statuses["quality/smal_r/collection_consistency/precision"], "improvement")
+
+    def test_compare_exits_one_on_the_quality_drop(self):
+        with tempfile.TemporaryDirectory() as tmp:
+            paths = []
+            for i, record in enumerate([self.quality_record(0.91), self.quality_record(0.89)]):
+                paths.append(os.path.join(tmp, f"r{i}.json"))
+                with open(paths[-1], "w", encoding="utf-8") as f:
+                    json.dump(record, f)
+            done = subprocess.run([sys.executable, SCRIPT, "compare", "--baseline", paths[0],
+                                   "--current", paths[1]], capture_output=True, text=True,
+                                  check=False)
+            self.assertEqual(done.returncode, 1, done.stdout + done.stderr)
+            self.assertIn("quality/smal_r/collection_consistency/precision", done.stdout)
+            self.assertIn("-0.020", done.stdout)
+
+    def test_history_page_from_two_records(self):
+        with tempfile.TemporaryDirectory() as tmp:
+            for i, (precision, commit, date) in enumerate(
+                    [(0.91, "1111111aaaa", "2026-12-01T03:00:00+00:00"),
+                     (0.89, "2222222bbbb", "2026-12-02T03:00:00+00:00")]):
+                with open(os.path.join(tmp, f"record-{i}.json"), "w", encoding="utf-8") as f:
+                    json.dump(self.quality_record(precision, commit, date), f)
+            done = subprocess.run([sys.executable, SCRIPT, "history", "--dir", tmp],
+                                  capture_output=True, text=True, check=False)
+            self.assertEqual(done.returncode, 0, done.stderr)
+            with open(os.path.join(tmp, "index.html"), encoding="utf-8") as f:
+                page = f.read()
+            figures = self.quality_record(0.91)["figures"]
+            self.assertEqual(page.count("<svg"), len(figures))
+            self.assertIn("quality/smal_r/collection_consistency/precision", page)
+            self.assertIn("1111111a", page)
+            self.assertIn("2026-12-02", page)
+            self.assertNotIn("<script", page)
+            self.assertNotIn("http", page)
+
+    def test_history_of_an_empty_folder_is_an_error(self):
+        with tempfile.TemporaryDirectory() as tmp:
+            done = subprocess.run([sys.executable, SCRIPT, "history", "--dir", tmp],
+                                  capture_output=True, text=True, check=False)
+            self.assertEqual(done.returncode, 2)
+            self.assertIn("no records", done.stderr)
+
 if __name__ == "__main__":
     unittest.main()
