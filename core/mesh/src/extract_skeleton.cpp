@@ -12,6 +12,7 @@
 #include <limits>
 
 #include "internal/deterministic_mcf.h"
+#include "internal/surface_mesh.h"
 
 namespace evbatch::mesh {
 namespace {
@@ -31,20 +32,6 @@ double seconds_since(std::chrono::steady_clock::time_point start) {
 }
 
 Point to_point(const Eigen::Vector3d& p) { return Point(p.x(), p.y(), p.z()); }
-
-// Builds a halfedge mesh keeping vertex indices; false when a face cannot be added
-// (the soup is not an oriented 2-manifold).
-bool build_surface_mesh(const TriangleMesh& soup, Mesh* mesh) {
-  mesh->clear();
-  mesh->reserve(soup.vertices.size(), soup.triangles.size() * 3 / 2, soup.triangles.size());
-  for (const auto& p : soup.vertices) mesh->add_vertex(to_point(p));
-  for (const auto& t : soup.triangles) {
-    const auto f = mesh->add_face(Mesh::Vertex_index(t[0]), Mesh::Vertex_index(t[1]),
-                                  Mesh::Vertex_index(t[2]));
-    if (f == Mesh::null_face()) return false;
-  }
-  return true;
-}
 
 std::vector<Triangle> non_degenerate_triangles(const TriangleMesh& mesh,
                                                std::vector<int>* source_index) {
@@ -72,7 +59,7 @@ SkeletonExtractionResult extract_skeleton(const TriangleMesh& input,
   auto start = std::chrono::steady_clock::now();
   RepairResult repair = repair_mesh(input, result.input_check, options.repair);
   Mesh mesh;
-  if (!build_surface_mesh(repair.mesh, &mesh)) {
+  if (!internal::build_surface_mesh(repair.mesh, &mesh)) {
     if (repair.wrapped) {
       throw MeshError("<mesh>",
                       "extract_skeleton: alpha wrap output is not an oriented 2-manifold");
@@ -83,7 +70,7 @@ SkeletonExtractionResult extract_skeleton(const TriangleMesh& input,
     repair.reason = "halfedge construction failed";
   }
   RemeshResult remesh = remesh_mesh(repair.mesh, options.remesh);
-  if (!build_surface_mesh(remesh.mesh, &mesh)) {
+  if (!internal::build_surface_mesh(remesh.mesh, &mesh)) {
     throw MeshError("<mesh>", "extract_skeleton: repaired mesh is not an oriented 2-manifold");
   }
   const TriangleMesh& skeletonised = remesh.mesh;

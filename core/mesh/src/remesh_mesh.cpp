@@ -11,17 +11,18 @@
 
 #include <chrono>
 #include <cmath>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
 #include "evbatch/mesh/check_mesh.h"
+#include "internal/surface_mesh.h"
 
 namespace evbatch::mesh {
 namespace {
 
 using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
-using Point = Kernel::Point_3;
-using Mesh = CGAL::Surface_mesh<Point>;
+using Mesh = internal::SurfaceMesh;
 namespace PMP = CGAL::Polygon_mesh_processing;
 namespace SMS = CGAL::Surface_mesh_simplification;
 
@@ -63,14 +64,7 @@ RemeshResult remesh_mesh(const TriangleMesh& input, const RemeshOptions& options
   if (options.target_vertices == 0) return keep_input("off");
 
   Mesh mesh;
-  mesh.reserve(input.vertices.size(), input.triangles.size() * 3 / 2, input.triangles.size());
-  for (const auto& p : input.vertices) mesh.add_vertex(Point(p.x(), p.y(), p.z()));
-  for (const auto& t : input.triangles) {
-    if (mesh.add_face(Mesh::Vertex_index(t[0]), Mesh::Vertex_index(t[1]),
-                      Mesh::Vertex_index(t[2])) == Mesh::null_face()) {
-      return keep_input("not an oriented 2-manifold");
-    }
-  }
+  if (!internal::build_surface_mesh(input, &mesh)) return keep_input("not an oriented 2-manifold");
   const double area = CGAL::to_double(PMP::area(mesh));
   if (!(area > 0.0) || !std::isfinite(area)) return keep_input("zero surface area");
   result.target_edge_length = edge_length_for(area, options.target_vertices);
@@ -91,23 +85,9 @@ RemeshResult remesh_mesh(const TriangleMesh& input, const RemeshOptions& options
     mesh.collect_garbage();
   }
 
-  TriangleMesh out;
-  out.vertices.reserve(mesh.number_of_vertices());
-  for (Mesh::Vertex_index v : mesh.vertices()) {
-    const Point& p = mesh.point(v);
-    out.vertices.emplace_back(p.x(), p.y(), p.z());
-  }
-  out.triangles.reserve(mesh.number_of_faces());
-  for (Mesh::Face_index f : mesh.faces()) {
-    std::array<int, 3> tri{};
-    int k = 0;
-    for (Mesh::Vertex_index v : CGAL::vertices_around_face(mesh.halfedge(f), mesh)) {
-      if (k < 3) tri[k] = static_cast<int>(v.idx());
-      ++k;
-    }
-    if (k != 3) return keep_input("remeshing produced a non-triangle face");
-    out.triangles.push_back(tri);
-  }
+  std::optional<TriangleMesh> remeshed = internal::to_triangle_mesh(mesh);
+  if (!remeshed) return keep_input("remeshing produced a non-triangle face");
+  TriangleMesh& out = *remeshed;
   if (!check_mesh(out).closed_manifold_single_component()) {
     return keep_input("remeshed surface is not a closed single-component manifold");
   }

@@ -16,14 +16,17 @@
 #include <cmath>
 #include <map>
 #include <numeric>
+#include <optional>
 #include <stdexcept>
+
+#include "internal/surface_mesh.h"
 
 namespace evbatch::mesh {
 namespace {
 
 using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
 using Point = Kernel::Point_3;
-using Mesh = CGAL::Surface_mesh<Point>;
+using Mesh = internal::SurfaceMesh;
 namespace PMP = CGAL::Polygon_mesh_processing;
 
 std::string join(const std::vector<std::string>& parts) {
@@ -32,39 +35,11 @@ std::string join(const std::vector<std::string>& parts) {
   return out;
 }
 
-// Halfedge mesh with the soup's vertex indices; false when a face cannot be added.
-bool build_surface_mesh(const TriangleMesh& soup, Mesh* mesh) {
-  mesh->clear();
-  mesh->reserve(soup.vertices.size(), soup.triangles.size() * 3 / 2, soup.triangles.size());
-  for (const auto& p : soup.vertices) mesh->add_vertex(Point(p.x(), p.y(), p.z()));
-  for (const auto& t : soup.triangles) {
-    const auto f = mesh->add_face(Mesh::Vertex_index(t[0]), Mesh::Vertex_index(t[1]),
-                                  Mesh::Vertex_index(t[2]));
-    if (f == Mesh::null_face()) return false;
-  }
-  return true;
-}
-
-// Vertices in index order and triangles in face order (no garbage: nothing was removed).
-TriangleMesh to_triangle_mesh(const Mesh& mesh) {
-  TriangleMesh out;
-  out.vertices.reserve(mesh.number_of_vertices());
-  for (Mesh::Vertex_index v : mesh.vertices()) {
-    const Point& p = mesh.point(v);
-    out.vertices.emplace_back(p.x(), p.y(), p.z());
-  }
-  out.triangles.reserve(mesh.number_of_faces());
-  for (Mesh::Face_index f : mesh.faces()) {
-    std::array<int, 3> tri{};
-    int k = 0;
-    for (Mesh::Vertex_index v : CGAL::vertices_around_face(mesh.halfedge(f), mesh)) {
-      if (k < 3) tri[k] = static_cast<int>(v.idx());
-      ++k;
-    }
-    if (k != 3) throw MeshError("<mesh>", "repair_mesh: a face with " + std::to_string(k) + " corners");
-    out.triangles.push_back(tri);
-  }
-  return out;
+// The wrap's or the filled mesh's soup; every face of both is a triangle.
+TriangleMesh to_soup(const Mesh& mesh) {
+  std::optional<TriangleMesh> soup = internal::to_triangle_mesh(mesh);
+  if (!soup) throw MeshError("<mesh>", "repair_mesh: a face that is not a triangle");
+  return std::move(*soup);
 }
 
 // Lengths of the boundary loops of a soup: connected pieces of its one-triangle edges.
@@ -148,7 +123,7 @@ int drop_small_pieces(Mesh* mesh, double max_share) {
 std::string fill_small_holes(const TriangleMesh& soup, bool mend, const RepairOptions& options,
                              double max_length, RepairResult* result) {
   Mesh mesh;
-  if (!(mend ? mend_soup(soup, &mesh) : build_surface_mesh(soup, &mesh))) {
+  if (!(mend ? mend_soup(soup, &mesh) : internal::build_surface_mesh(soup, &mesh))) {
     return "the soup could not be mended";
   }
   if (mend) {
@@ -182,7 +157,7 @@ std::string fill_small_holes(const TriangleMesh& soup, bool mend, const RepairOp
     }
     if (!faces.empty()) ++result->holes_filled;
   }
-  result->mesh = to_triangle_mesh(mesh);
+  result->mesh = to_soup(mesh);
   return "";
 }
 
@@ -315,7 +290,7 @@ RepairResult repair_mesh(const TriangleMesh& mesh, const MeshCheck& check,
     wrap.collect_garbage();
     result.wrap_components_dropped = static_cast<int>(before) - 1;
   }
-  result.mesh = to_triangle_mesh(wrap);
+  result.mesh = to_soup(wrap);
   finish(result);
   return result;
 }

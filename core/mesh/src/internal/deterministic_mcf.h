@@ -27,7 +27,7 @@ namespace evbatch::mesh::internal {
 // Epick under another name: only the type identity matters.
 struct DeterministicMcfTraits : CGAL::Exact_predicates_inexact_constructions_kernel {};
 
-using McfInputMesh = CGAL::Surface_mesh<DeterministicMcfTraits::Point_3>;
+using McfInputMesh = CGAL::Surface_mesh<DeterministicMcfTraits::Point_3>;  // == SurfaceMesh
 using Skeletonization =
     CGAL::Mean_curvature_flow_skeletonization<McfInputMesh, DeterministicMcfTraits>;
 using MesoSkeleton = Skeletonization::Meso_skeleton;
