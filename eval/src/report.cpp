@@ -229,8 +229,8 @@ std::string confidence_figure(const json& methods, const std::vector<std::string
          lines + legend +
          "</svg><p class=\"legend\">Each point keeps only the returned pairs whose confidence is at "
          "least a threshold (0 to 0.9; tables/confidence.md): electors voting's confidence is the "
-         "share of electors holding the pair, the collection stage's the share of the largest "
-         "possible support.</p>";
+         "pair's vote margin over the best competing pair in its row and column, the collection "
+         "stage's the share of the largest possible support.</p>";
 }
 
 // Methods in a fixed, meaningful order: electors voting first, then the others by name.

@@ -87,8 +87,29 @@ std::string pair_fingerprint(const PreparedModel& a, const PreparedModel& b, con
                  {"skeleton", options_to_json(config.skeleton)},
                  {"matching", options_to_json(config.matching)},
                  {"eval", options_to_json(config.eval)},
-                 {"pair_format", 2}};
+                 {"pair_format", 3}};
   return content_hash_hex(inputs.dump());
+}
+
+// A returned pair's confidence in [0, 1]: its vote margin over the strongest competitor, the best
+// other pair in its row or column of the vote matrix ((v - v2) / v, 0 when v2 >= v or v = 0),
+// divided by 1 + the search step that answered (a relaxed search's electors are weaker
+// evidence). Chosen over the vote share (votes / electors) on SMAL_r: at precision 0.95 the margin
+// keeps recall 0.57, the share 0.29; on the humans at precision 0.88, 0.35 against 0.10.
+double pair_confidence(const MatchResult& match, int nq, const MatchedPair& pair) {
+  const std::vector<std::int64_t>& votes = match.search.votes;
+  const int np = nq > 0 ? static_cast<int>(votes.size()) / nq : 0;
+  const std::int64_t v = votes[static_cast<std::size_t>(pair.p) * nq + pair.q];
+  if (v <= 0) return 0.0;
+  std::int64_t rival = 0;
+  for (int q = 0; q < nq; ++q) {
+    if (q != pair.q) rival = std::max(rival, votes[static_cast<std::size_t>(pair.p) * nq + q]);
+  }
+  for (int p = 0; p < np; ++p) {
+    if (p != pair.p) rival = std::max(rival, votes[static_cast<std::size_t>(p) * nq + pair.q]);
+  }
+  const double margin = std::max(0.0, static_cast<double>(v - rival) / static_cast<double>(v));
+  return margin / (1.0 + match.search_step);
 }
 
 PairOutcome match_pair(int sequence, const PreparedModel& a, const PreparedModel& b,
@@ -132,14 +153,7 @@ PairOutcome match_pair(int sequence, const PreparedModel& a, const PreparedModel
     const eval::PairScore score = eval::score_pair(a.labels, b.labels, returned);
     json list = json::array();
     for (std::size_t i = 0; i < pairs.size(); ++i) {
-      // Confidence: the share of the electors that hold the pair (0 without electors), divided
-      // by 1 + the search step that answered: a relaxed search's electors are weaker evidence.
-      const double confidence =
-          match.search.electors > 0
-              ? std::min(1.0, static_cast<double>(pairs[i].votes) /
-                                  static_cast<double>(match.search.electors)) /
-                    (1.0 + match.search_step)
-              : 0.0;
+      const double confidence = pair_confidence(match, nq, pairs[i]);
       list.push_back({{"p", pairs[i].p},
                       {"q", pairs[i].q},
                       {"votes", pairs[i].votes},
