@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <set>
 #include <stdexcept>
 
@@ -87,6 +88,11 @@ class Progress {
   bool bar_shown_ = false;
   int models_done_ = 0, models_ = 0, pairs_done_ = 0, pairs_ = 0, last_logged_ = -1;
 };
+
+// A ratio that may be undefined: null in the JSON.
+json optional_json(const std::optional<double>& value) {
+  return value ? json(*value) : json(nullptr);
+}
 
 json counts_json(const eval::MatchCounts& c, long pairs) {
   json out = pipeline::counts_json(c);
@@ -439,8 +445,8 @@ RunReport write_run_outputs(const RunConfig& config, const std::string& output_d
     for (const eval::ConfidencePoint& point : eval::confidence_curve(scored, method, thresholds)) {
       curve.push_back({{"threshold", point.threshold},
                        {"kept", point.kept},
-                       {"precision", point.precision() ? json(*point.precision()) : json(nullptr)},
-                       {"recall", point.recall() ? json(*point.recall()) : json(nullptr)}});
+                       {"precision", optional_json(point.precision())},
+                       {"recall", optional_json(point.recall())}});
     }
     if (!curve.empty()) by_method[method]["confidence_curve"] = std::move(curve);
   }
@@ -468,7 +474,6 @@ RunReport write_run_outputs(const RunConfig& config, const std::string& output_d
   summary["failed_models"] = failed_models;
   summary["methods"] = by_method;
   summary["classes"] = classes;
-  auto optional_json = [](std::optional<double> v) { return v ? json(*v) : json(nullptr); };
   // Pairs of the final answer that came back empty although both models share >= 4 landmarks.
   summary["empty_pairs"] = eval::empty_pairs(scored, final_method);
   json steps = json::object();
