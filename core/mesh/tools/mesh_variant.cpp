@@ -470,6 +470,15 @@ void require_closed_single_component(const Mesh& mesh, const std::string& path,
   }
 }
 
+// The input as a halfedge mesh without isolated vertices (compacted): what every variant that
+// edits the surface starts from.
+Mesh clean_surface_mesh(const Soup& input, const std::string& path, const std::string& variant) {
+  Mesh mesh = to_surface_mesh(input, path, variant);
+  PMP::remove_isolated_vertices(mesh);
+  mesh.collect_garbage();
+  return mesh;
+}
+
 // The mesh as a soup: isolated vertices dropped, vertices in index order.
 Soup to_soup(Mesh mesh) {
   PMP::remove_isolated_vertices(mesh);
@@ -578,9 +587,7 @@ Result subdivided(const Soup& input, const std::string& path) {
 }
 
 Result decimated(const Soup& input, const std::string& path) {
-  Mesh mesh = to_surface_mesh(input, path, "decimated");
-  PMP::remove_isolated_vertices(mesh);
-  mesh.collect_garbage();
+  Mesh mesh = clean_surface_mesh(input, path, "decimated");
   const double vertices = static_cast<double>(mesh.number_of_vertices());
   const double target = std::min(kDecimatedVertices, 0.5 * vertices);
   // Edges scale with vertices (E ~ 3V on a closed mesh): stop at the input's ratio times target.
@@ -597,9 +604,7 @@ Result decimated(const Soup& input, const std::string& path) {
 }
 
 Result holes(const Soup& input, const std::string& path, Random& random) {
-  Mesh mesh = to_surface_mesh(input, path, "holes");
-  PMP::remove_isolated_vertices(mesh);
-  mesh.collect_garbage();
+  Mesh mesh = clean_surface_mesh(input, path, "holes");
   require_closed_single_component(mesh, path, "holes");
   const std::size_t vertex_count = mesh.number_of_vertices();
   std::vector<Eigen::Vector3d> positions;
@@ -710,9 +715,7 @@ void stretch(Mesh& mesh, const Eigen::Vector3d& axis, double factor) {
 }
 
 Result anisotropic(const Soup& input, const std::string& path, Random& random) {
-  Mesh mesh = to_surface_mesh(input, path, "anisotropic");
-  PMP::remove_isolated_vertices(mesh);
-  mesh.collect_garbage();
+  Mesh mesh = clean_surface_mesh(input, path, "anisotropic");
   require_closed_single_component(mesh, path, "anisotropic");
   const Eigen::Vector3d axis = random.unit_vector();
   const double vertices = static_cast<double>(mesh.number_of_vertices());
@@ -735,9 +738,7 @@ Result anisotropic(const Soup& input, const std::string& path, Random& random) {
 
 Result split_part(const Soup& input, const std::string& path, const Landmarks* landmarks,
                   Random& random) {
-  Mesh mesh = to_surface_mesh(input, path, "split_part");
-  PMP::remove_isolated_vertices(mesh);
-  mesh.collect_garbage();
+  Mesh mesh = clean_surface_mesh(input, path, "split_part");
   require_closed_single_component(mesh, path, "split_part");
   std::vector<Eigen::Vector3d> positions;
   for (auto v : mesh.vertices()) positions.push_back(to_eigen(mesh.point(v)));
