@@ -14,6 +14,8 @@ set(EVBATCH_CORE_SOURCES
   src/assignment_baseline.cpp
   src/match_shapes.cpp
   src/refine_siblings.cpp
+  src/resolve_mirror_flips.cpp
+  src/terminal_chirality.cpp
   src/compatible_skeletons.cpp
   src/collection_consistency.cpp
   src/simplify_skeleton.cpp

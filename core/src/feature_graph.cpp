@@ -41,6 +41,12 @@ void FeatureGraph::validate() const {
       position.cols() != fs || embedded.cols() != fs) {
     throw std::invalid_argument("feature graph: descriptor sizes do not match the feature count");
   }
+  if (!chirality.empty() && static_cast<int>(chirality.size()) != fs) {
+    throw std::invalid_argument("feature graph: chirality size does not match the feature count");
+  }
+  for (const double c : chirality) {
+    if (!(c >= -1.0 && c <= 1.0)) throw std::invalid_argument("feature graph: chirality outside [-1, 1]");
+  }
   if (!path_length.allFinite() || !path_radius.allFinite() || !embedded.allFinite()) {
     throw std::invalid_argument("feature graph: non-finite descriptors");
   }
@@ -68,6 +74,7 @@ FeatureGraphResult build_feature_graph(const SkeletonGraph& skeleton,
     g.radius[i] = node.radius;
     g.position.col(i) = node.position;
   }
+  g.chirality = terminal_chirality(skeleton, descriptors.features, options.chirality);
 
   start = std::chrono::steady_clock::now();
   if (!options.pose_normalise) {

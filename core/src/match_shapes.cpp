@@ -126,6 +126,11 @@ MatchResult match_feature_graphs(const FeatureGraph& P, const FeatureGraph& Q,
     result.voting_seconds +=
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   }
+  if (options.mirror_flips.enabled) {
+    result.mirror_flips = resolve_mirror_flips(P, Q, result.electors_voting.pairs, result.search.votes,
+                                               options.mirror_flips);
+    result.electors_voting.pairs = result.mirror_flips.pairs;
+  }
   if (options.run_best_elector) {
     for (const FeaturePair& pair : result.search.best_elector) {
       result.best_elector.push_back(

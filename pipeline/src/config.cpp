@@ -228,7 +228,10 @@ RunConfig parse_config(const json& j, const std::string& source, const std::stri
   validated(source, "/matching/adaptive", [&] { config.matching.adaptive.validate(); },
             ErrorPath::kStruct);
   validated(source, "/matching/refine_siblings", [&] { config.matching.refine_siblings.validate(); });
+  validated(source, "/matching/mirror_flips", [&] { config.matching.mirror_flips.validate(); });
   validated(source, "/skeleton/simplify", [&] { config.skeleton.simplify.validate(); });
+  validated(source, "/skeleton/features/chirality",
+            [&] { config.skeleton.features.chirality.validate(); });
   if (j.contains("collection")) read_options(j["collection"], source, "/collection", config.collection);
   validated(source, "/collection", [&] { config.collection.consistency.validate(); });
   if (j.contains("eval")) read_options(j["eval"], source, "/eval", config.eval);

@@ -74,12 +74,25 @@ void describe(V& v, MdsOptions& o) {
   v("normalise_size", o.normalise_size);
 }
 template <class V>
+void describe(V& v, TerminalChiralityOptions& o) {
+  v("tip_fraction", o.tip_fraction);
+  v("root_fraction", o.root_fraction);
+}
+template <class V>
+void describe(V& v, MirrorFlipOptions& o) {
+  v("enabled", o.enabled);
+  v("min_chirality", o.min_chirality);
+  v("max_centricity_difference", o.max_centricity_difference);
+  v("min_vote_ratio", o.min_vote_ratio);
+}
+template <class V>
 void describe(V& v, FeatureGraphOptions& o) {
   v.object("descriptors", o.descriptors);
   v.object("mds", o.mds);
   v("embed_all_skeletal_nodes", o.embed_all_skeletal_nodes);
   v("pose_normalise", o.pose_normalise);
   v("geodesic_weight", o.geodesic_weight);
+  v.object("chirality", o.chirality);
 }
 template <class V>
 void describe(V& v, SkeletonStageOptions& o) {
@@ -155,6 +168,7 @@ void describe(V& v, MatchingOptions& o) {
   v.object("adaptive", o.adaptive);
   v.object("voting", o.voting);
   v.object("refine_siblings", o.refine_siblings);
+  v.object("mirror_flips", o.mirror_flips);
   v.object("assignment", o.assignment);
   v("run_best_elector", o.run_best_elector);
   v("run_assignment", o.run_assignment);

@@ -24,6 +24,7 @@ json features_json(const PreparedModel& m) {
                    {"embedded", {e.x(), e.y(), e.z()}},
                    {"radius", m.features.radius[f]},
                    {"centricity", m.features.centricity[f]},
+                   {"chirality", m.features.chirality.empty() ? 0.0 : m.features.chirality[f]},
                    {"label", m.labels[f]}});
   }
   return out;
@@ -179,6 +180,10 @@ PairOutcome match_pair(int sequence, const PreparedModel& a, const PreparedModel
         {"groups", match.refinement.groups},
         {"groups_changed", match.refinement.groups_changed},
         {"pairs_changed", match.refinement.pairs_changed}};
+  }
+  if (config.matching.mirror_flips.enabled) {
+    methods["electors_voting"]["mirror_flips"] = {{"candidates", match.mirror_flips.candidates},
+                                                  {"flips", match.mirror_flips.flips}};
   }
   if (config.matching.run_best_elector) add_method("best_elector", match.best_elector);
   if (config.matching.run_assignment) add_method("assignment", match.assignment.pairs);

@@ -31,6 +31,44 @@ int add_node(SkeletonGraph& g, const Eigen::Vector3d& p, double r) {
 
 }  // namespace
 
+SkeletonGraph make_person(const PersonShape& s, std::vector<std::string>* names) {
+  SkeletonGraph g;
+  const double density = s.samples_per_unit;
+  const int pelvis = add_node(g, {0, 0, 0}, 0.12);
+  const int neck = add_chain(g, pelvis, {0, 0, 0.5}, 0.1, density);
+  auto leg = [&](double side) {
+    const Eigen::Vector3d hip(0, side * s.hip_width, -0.05);
+    const int top = add_chain(g, pelvis, hip, 0.08, density);
+    const Eigen::Vector3d ankle =
+        hip + s.leg_length * Eigen::Vector3d(0, side * std::sin(s.leg_spread), -std::cos(s.leg_spread));
+    const int heel = add_chain(g, top, ankle, 0.04, density);
+    const Eigen::Vector3d toe =
+        ankle + s.foot_length * Eigen::Vector3d(std::cos(s.foot_turn), side * std::sin(s.foot_turn), -0.2);
+    return add_chain(g, heel, toe, 0.02, density);
+  };
+  auto arm = [&](double side) {
+    const Eigen::Vector3d shoulder(0, side * 0.2, 0.48);
+    const int top = add_chain(g, neck, shoulder, 0.05, density);
+    return add_chain(g, top, shoulder + Eigen::Vector3d(0, side * 0.05, -s.arm_length), 0.03, density);
+  };
+  const int left_foot = leg(1.0);
+  const int right_foot = leg(-1.0);
+  const int left_hand = arm(1.0);
+  const int right_hand = arm(-1.0);
+  const int head = add_chain(g, neck, {0, 0, 0.75}, 0.08, density);
+  if (names != nullptr) {
+    names->assign(g.node_count(), "");
+    (*names)[pelvis] = "pelvis_junction";
+    (*names)[neck] = "neck_junction";
+    (*names)[left_foot] = "left_foot";
+    (*names)[right_foot] = "right_foot";
+    (*names)[left_hand] = "left_hand";
+    (*names)[right_hand] = "right_hand";
+    (*names)[head] = "head_top";
+  }
+  return g;
+}
+
 SkeletonGraph make_quadruped(const QuadrupedShape& s, std::vector<std::string>* names) {
   SkeletonGraph g;
   const double density = s.samples_per_unit;

@@ -32,6 +32,21 @@ struct QuadrupedShape {
 // skeletal node index (empty for non-terminals).
 SkeletonGraph make_quadruped(const QuadrupedShape& shape, std::vector<std::string>* names = nullptr);
 
+struct PersonShape {
+  double leg_length = 0.85;
+  double foot_length = 0.12;   // the foot leaves the ankle forwards (+x)
+  double hip_width = 0.1;      // hip joints at +-hip_width beside the pelvis junction
+  double arm_length = 0.5;
+  double samples_per_unit = 50.0;
+  double leg_spread = 0.0;     // radians: both legs swung outwards
+  double foot_turn = 0.0;      // radians: both feet turned outwards about the vertical
+};
+
+// A standing person facing +x, up +z, left side +y: junctions at the pelvis and the neck, and
+// terminals at the toes, the hands (arms hanging at the sides) and the head. Its feature nodes
+// lie close to the plane x = 0 but for the feet. Names as in make_quadruped.
+SkeletonGraph make_person(const PersonShape& shape, std::vector<std::string>* names = nullptr);
+
 // A random tree skeleton with exactly `junctions` degree-3 junctions and junctions + 2
 // terminals (plus `extra_degree4` junctions of degree 4 when asked), deterministic per seed.
 SkeletonGraph make_random_tree(int junctions, std::uint32_t seed, int extra_degree4 = 0,

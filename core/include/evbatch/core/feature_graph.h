@@ -8,6 +8,7 @@
 #include "evbatch/core/mds_embedding.h"
 #include "evbatch/core/skeleton_descriptors.h"
 #include "evbatch/core/skeleton_graph.h"
+#include "evbatch/core/terminal_chirality.h"
 
 namespace evbatch {
 
@@ -21,6 +22,9 @@ struct FeatureGraph {
   std::vector<double> radius;        // local radius of each feature node, model units
   Eigen::Matrix3Xd position;         // original model coordinates
   Eigen::Matrix3Xd embedded;         // MDS pose-normalised coordinates (T4), size-normalised
+  // terminal_chirality per feature, in [-1, 1] (0 for junctions); empty: not known, and
+  // resolve_mirror_flips leaves the pair alone.
+  std::vector<double> chirality;
 
   [[nodiscard]] int size() const { return static_cast<int>(kind.size()); }
   [[nodiscard]] bool is_junction(int f) const { return f < junction_count; }
@@ -48,6 +52,7 @@ struct FeatureGraphOptions {
   // so T4 cannot tell a branch rotation; some Euclidean share keeps their 3D directions.
   // 0.5 measured best on both halves of SMAL_r and on the zoo (README ablation).
   double geodesic_weight = 0.5;
+  TerminalChiralityOptions chirality;  // the terminals' handedness (resolve_mirror_flips)
 };
 
 struct FeatureGraphResult {

@@ -8,6 +8,7 @@
 #include "evbatch/core/assignment_baseline.h"
 #include "evbatch/core/electors_search.h"
 #include "evbatch/core/refine_siblings.h"
+#include "evbatch/core/resolve_mirror_flips.h"
 #include "evbatch/core/voting.h"
 
 namespace evbatch {
@@ -38,6 +39,7 @@ struct MatchingOptions {
   AdaptiveSearchOptions adaptive;
   VotingOptions voting;
   SiblingRefinementOptions refine_siblings;  // after voting, on the electors-voting answer
+  MirrorFlipOptions mirror_flips;            // after refine_siblings, on the same answer
   AssignmentBaselineOptions assignment;
   bool run_best_elector = true;  // the elector with the largest summed score (§5)
   bool run_assignment = true;    // Hungarian on descriptor similarity
@@ -56,6 +58,7 @@ struct MatchResult {
   int elector_min_level_used = 0;  // the answering step's elector level
   VotingResult electors_voting;       // the method's answer (after refine_siblings when on)
   SiblingRefinementResult refinement;  // diagnostics of refine_siblings (pairs: the answer)
+  MirrorFlipResult mirror_flips;       // diagnostics of resolve_mirror_flips (pairs: the answer)
   std::vector<MatchedPair> best_elector;  // baseline, votes = s_pq from the same table
   AssignmentBaselineResult assignment;    // baseline
   double search_seconds = 0.0;
