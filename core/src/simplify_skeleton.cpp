@@ -151,8 +151,11 @@ struct TipCluster {
 // The smallest-ratio cluster that should collapse; false when none.
 bool find_tip_cluster(const WorkGraph& g, double ratio_bound, TipCluster* best_cluster) {
   const int n = static_cast<int>(g.nodes.size());
-  int total_terminals = 0;
-  for (int v = 0; v < n; ++v) total_terminals += g.alive[v] && g.degree(v) == 1 ? 1 : 0;
+  double total_length = 0.0;  // every alive edge once
+  for (int v = 0; v < n; ++v) {
+    if (!g.alive[v]) continue;
+    for (int w : g.neighbors[v]) total_length += w > v ? g.length(v, w) : 0.0;
+  }
   bool found = false;
   for (int j = 0; j < n; ++j) {
     if (!g.alive[j] || g.degree(j) < 3) continue;
@@ -183,12 +186,16 @@ bool find_tip_cluster(const WorkGraph& g, double ratio_bound, TipCluster* best_c
       }
       if (cycle) continue;
       int terminals = 0, farthest = -1;
+      double subtree_length = 0.0;  // the stem and everything beyond it
       for (int v : order) {
+        subtree_length += g.length(parent[v], v);
         if (g.degree(v) != 1) continue;
         ++terminals;
         if (farthest < 0 || distance[v] > distance[farthest]) farthest = v;
       }
-      if (terminals < 2 || terminals >= total_terminals - terminals) continue;
+      // Pendant: the smaller side of the skeleton by length (a five-fingered hand has more
+      // tips than the rest of a body, never more skeleton).
+      if (terminals < 2 || !(subtree_length < total_length - subtree_length)) continue;
       const double ratio = (distance[farthest] - distance[root]) / stem.length;
       if (ratio >= ratio_bound || (found && ratio >= best_cluster->ratio)) continue;
       TipCluster cluster;

@@ -96,10 +96,7 @@ void describe(V& v, FeatureGraphOptions& o) {
 }
 template <class V>
 void describe(V& v, SkeletonStageOptions& o) {
-  v.object("repair", o.extraction.repair);
-  v.object("remesh", o.extraction.remesh);
-  v.object("mcf", o.extraction.mcf);
-  v.object("display", o.extraction.display);
+  describe(v, o.extraction);  // its fields sit at this level: repair, remesh, mcf, display
   v.object("simplify", o.simplify);
   v.object("features", o.features);
   v("extraction_timeout_seconds", o.extraction_timeout_seconds);

@@ -25,8 +25,9 @@ struct SimplifySkeletonOptions {
   // one feature: when a pendant subtree hangs from a junction through a stem (the chain to the
   // subtree's first junction) and reaches no farther beyond its first junction than
   // cluster_ratio x the stem's length, the subtree becomes one terminal branch, the one to its
-  // tip farthest from the junction (dimensionless; 0 disables). Pendant: the subtree holds fewer
-  // terminals than the rest of the skeleton and no cycle through the junction. Applied after the
+  // tip farthest from the junction (dimensionless; 0 disables). Pendant: the subtree with its
+  // stem is shorter (total skeletal length) than the rest of the skeleton and has no cycle
+  // through the junction. Applied after the
   // other operations, smallest ratio first. 0.3: chosen on SMAL_r half A among 0.2-0.7 (0.933,
   // 0.939, 0.940, 0.919, 0.800 at 0.2, 0.3, 0.35, 0.4, 0.5: heads collapse from 0.4 on),
   // confirmed on half B (0.907 -> 0.910), the zoo (0.395 -> 0.424) and the humans (0.604 ->
