@@ -67,6 +67,8 @@ class DepthFirstSearch {
     window_head_.resize(max_depth_ + 1);
     window_head_valid_.assign(max_depth_ + 1, 0);
     correct_along_.assign(max_depth_ + 1, 0);
+    chirality_along_.assign(max_depth_ + 1, 0.0);
+    veto_ = options_.mirror_veto >= 0.0 && !P.chirality.empty() && !Q.chirality.empty();
     subtree_weight_.assign(max_depth_ + 1, 0);
     score_along_.assign(max_depth_ + 1, 0);
     result_.p_count = P.size();
@@ -205,6 +207,7 @@ class DepthFirstSearch {
     const bool correct =
         correct_ != nullptr && (*correct_)[static_cast<std::size_t>(pair.p) * Q_.size() + pair.q];
     correct_along_[depth + 1] = correct_along_[depth] + (correct ? 1 : 0);
+    if (veto_) chirality_along_[depth + 1] = chirality_along_[depth] + chirality_product(P_, Q_, pair);
     if (mode_ == Mode::kBestElector) {
       score_along_[depth + 1] =
           score_along_[depth] +
@@ -267,6 +270,11 @@ class DepthFirstSearch {
       }
     }
     if (level >= options_.elector_min_level) {
+      if (veto_ && chirality_along_[level] < -options_.mirror_veto) {
+        ++result_.mirror_electors;
+        check_caps();
+        return;
+      }
       ++result_.electors;
       if (mode_ == Mode::kVote) {
         // Each pair on the path gets this vote; flush_votes hands subtree sums up the path,
@@ -468,6 +476,8 @@ class DepthFirstSearch {
   std::vector<RotationMoments> window_head_;  // [depth]: moments of path_[depth - d, depth - 1)
   std::vector<char> window_head_valid_;       // [depth]: window_head_[depth] is up to date
   std::vector<int> correct_along_;
+  std::vector<double> chirality_along_;  // [depth]: sum chi_p chi_q over path_[0, depth)
+  bool veto_ = false;
   std::vector<std::int64_t> subtree_weight_;  // [level]: votes of electors below, not yet flushed
   std::vector<std::int64_t> score_along_;     // [level]: best-elector pass, summed votes on path
   ElectorsSearchResult result_;
@@ -499,6 +509,7 @@ void validate_search_options(const ElectorsSearchOptions& options) {
   if (!(options.epsilon_c >= 0.0) || !(options.epsilon_rd >= 0.0)) {
     throw std::invalid_argument("epsilon_c and epsilon_rd must be non-negative");
   }
+  if (!std::isfinite(options.mirror_veto)) throw std::invalid_argument("mirror_veto must be finite");
 }
 
 ElectorsSearchResult search_electors(const FeatureGraph& P, const FeatureGraph& Q,

@@ -26,6 +26,7 @@ ElectorsSearchResult search_electors_breadth_first(const FeatureGraph& P, const 
   result.levels.resize(max_depth);
   for (int k = 0; k < max_depth; ++k) result.levels[k].level = k + 1;
 
+  const bool veto = options.mirror_veto >= 0.0 && !P.chirality.empty() && !Q.chirality.empty();
   struct Node {
     std::vector<FeaturePair> set;
     int next_rank = 0;  // candidates are ranks >= next_rank
@@ -44,6 +45,14 @@ ElectorsSearchResult search_electors_breadth_first(const FeatureGraph& P, const 
       for (const FeaturePair& pair : set) stats.correct_pairs += is_correct(pair) ? 1 : 0;
     }
     if (level >= options.elector_min_level) {
+      if (veto) {
+        double chirality = 0.0;
+        for (const FeaturePair& pair : set) chirality = chirality + chirality_product(P, Q, pair);
+        if (chirality < -options.mirror_veto) {
+          ++result.mirror_electors;
+          return;
+        }
+      }
       ++result.electors;
       std::int64_t weight = 1;
       for (int i = 0; i < options.vote_level_power; ++i) weight *= level;

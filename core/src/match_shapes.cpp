@@ -31,6 +31,7 @@ ElectorsSearchResult search_pair(const FeatureGraph& P, const FeatureGraph& Q,
         result.votes[static_cast<std::size_t>(p) * Q.size() + q] +=
             reverse.votes[static_cast<std::size_t>(q) * P.size() + p];
     result.electors += reverse.electors;
+    result.mirror_electors += reverse.mirror_electors;
     result.tree_nodes += reverse.tree_nodes;
     result.seconds += reverse.seconds;
     if (reverse.truncated) {

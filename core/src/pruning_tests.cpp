@@ -23,6 +23,11 @@ bool passes_centricity_test(const FeatureGraph& P, const FeatureGraph& Q, Featur
   return relative_difference(P.centricity[pair.p], Q.centricity[pair.q]) <= epsilon_c;
 }
 
+double chirality_product(const FeatureGraph& P, const FeatureGraph& Q, FeaturePair pair) {
+  if (P.chirality.empty() || Q.chirality.empty()) return 0.0;
+  return P.chirality[pair.p] * Q.chirality[pair.q];
+}
+
 bool passes_path_test(const FeatureGraph& P, const FeatureGraph& Q, FeaturePair candidate,
                       FeaturePair earlier, double epsilon_c, double epsilon_radius) {
   if (epsilon_radius < 0.0) epsilon_radius = epsilon_c;

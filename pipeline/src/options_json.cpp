@@ -109,6 +109,7 @@ void describe(V& v, ElectorsSearchOptions& o) {
   v("epsilon_c", o.epsilon_c);
   v("epsilon_rd", o.epsilon_rd);
   v("epsilon_path_radius", o.epsilon_path_radius);
+  v("mirror_veto", o.mirror_veto);
   v("t4_pair_count", o.t4_pair_count);
   v("t2_from_level", o.t2_from_level);
   v("t4_from_level", o.t4_from_level);

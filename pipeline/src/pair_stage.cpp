@@ -217,6 +217,7 @@ PairOutcome match_pair(int sequence, const PreparedModel& a, const PreparedModel
                      {"b", {{"id", b.spec.id}, {"class", b.spec.model_class}, {"features", features_json(b)}}},
                      {"scored", out.scored},
                      {"electors", match.search.electors},
+                     {"mirror_electors", match.search.mirror_electors},
                      {"tree_nodes", match.search.tree_nodes},
                      {"truncated", match.search.truncated},
                      {"truncation_reason", match.search.truncation_reason},

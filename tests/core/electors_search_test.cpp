@@ -121,6 +121,7 @@ TEST(ElectorsSearch, MirroredCopyFlipsLeftAndRightBecauseT4RejectsReflections) {
 void expect_same_search(const ElectorsSearchResult& dfs, const ElectorsSearchResult& bfs) {
   EXPECT_EQ(dfs.votes, bfs.votes);
   EXPECT_EQ(dfs.electors, bfs.electors);
+  EXPECT_EQ(dfs.mirror_electors, bfs.mirror_electors);
   EXPECT_EQ(dfs.tree_nodes, bfs.tree_nodes);
   ASSERT_EQ(dfs.levels.size(), bfs.levels.size());
   for (std::size_t k = 0; k < dfs.levels.size(); ++k) {
@@ -167,6 +168,47 @@ TEST(ElectorsSearch, DepthFirstEqualsBreadthFirstOnManyConfigurations) {
     expect_same_search(search_electors(t1, t2, configurations[c]),
                        search_electors_breadth_first(t1, t2, configurations[c]));
   }
+}
+
+// A standing person against itself turned round: its feature nodes lie near a plane, so T4
+// passes the mirror image (feet and hands swapped together) as well as the truth.
+TEST(ElectorsSearch, MirrorVetoSilencesMirrorImageElectors) {
+  std::vector<std::string> node_names;
+  const SkeletonGraph person = testing::make_person({}, &node_names);
+  const FeatureGraph a = build_feature_graph(person).graph;
+  const FeatureGraph b = build_feature_graph(testing::transformed(
+      person, Eigen::AngleAxisd(2.5, Eigen::Vector3d::UnitZ()).toRotationMatrix(), 1.2,
+      Eigen::Vector3d(0, 1, 0))).graph;
+  auto feature = [&](const FeatureGraph& g, const std::string& name) {
+    for (int f = 0; f < g.size(); ++f) {
+      if (node_names[g.skeletal_index[f]] == name) return f;
+    }
+    ADD_FAILURE() << "no feature " << name;
+    return 0;
+  };
+  const std::size_t mirrored_feet =
+      static_cast<std::size_t>(feature(a, "left_foot")) * b.size() + feature(b, "right_foot");
+  const std::size_t true_feet =
+      static_cast<std::size_t>(feature(a, "left_foot")) * b.size() + feature(b, "left_foot");
+  ElectorsSearchOptions off;
+  off.mirror_veto = -1.0;
+  const ElectorsSearchResult unvetoed = search_electors(a, b, off);
+  EXPECT_EQ(unvetoed.mirror_electors, 0);
+  EXPECT_GT(unvetoed.votes[mirrored_feet], 0);  // the mirror votes without the veto
+  const ElectorsSearchResult vetoed = search_electors(a, b);
+  EXPECT_GT(vetoed.mirror_electors, 0);
+  EXPECT_EQ(vetoed.votes[mirrored_feet], 0);
+  EXPECT_GT(vetoed.votes[true_feet], 0);
+  EXPECT_EQ(vetoed.electors + vetoed.mirror_electors, unvetoed.electors);
+  for (const double bound : {0.0, 0.2, 1.0}) {
+    ElectorsSearchOptions options;
+    options.mirror_veto = bound;
+    SCOPED_TRACE("mirror_veto " + std::to_string(bound));
+    expect_same_search(search_electors(a, b, options), search_electors_breadth_first(a, b, options));
+  }
+  ElectorsSearchOptions bad;
+  bad.mirror_veto = std::numeric_limits<double>::infinity();
+  EXPECT_THROW(validate_search_options(bad), std::invalid_argument);
 }
 
 TEST(ElectorsSearch, DepthFirstEqualsBreadthFirstWithRequiredJunctionPairs) {

@@ -46,6 +46,13 @@ struct ElectorsSearchOptions {
   // An elector at level L casts L^vote_level_power votes per pair. 0 is the paper's equal
   // weighting (§5); deeper electors hold a larger share of correct pairs (Table 2).
   int vote_level_power = 0;
+  // Mirror veto: an elector whose terminal pairs sum to sum chi_p chi_q < -mirror_veto
+  // (terminal_chirality of both models; junction pairs add 0) is the mirror image of the answer
+  // and casts no vote. T4 rejects a partial mirror (two limbs swapped, the rest not) but not a
+  // whole one where the feature nodes lie near a plane, so without the veto the votes of the
+  // true answer and its mirror mix limb by limb. Negative: off (the paper); graphs without
+  // chirality are never vetoed. Choice: docs/ablation_*.md.
+  double mirror_veto = 0.2;
   int max_level = 0;                      // deepest level expanded; 0 = no limit
   // Caps: 0 = none. When one is hit the search stops and the result says so (never silently).
   std::int64_t max_electors = 0;
@@ -78,7 +85,8 @@ struct ElectorsSearchResult {
   int p_count = 0;
   int q_count = 0;
   std::vector<std::int64_t> votes;  // s_ij at [p * q_count + q] (eq. 3)
-  std::int64_t electors = 0;
+  std::int64_t electors = 0;         // sets at the elector levels that voted
+  std::int64_t mirror_electors = 0;  // sets at the elector levels the mirror veto silenced
   std::int64_t tree_nodes = 0;      // all accepted sets, every level
   std::vector<LevelStatistics> levels;  // levels[k - 1] is level k
   bool truncated = false;           // a cap was hit: votes cover part of the tree

@@ -32,6 +32,10 @@ struct FeaturePair {
                                     FeaturePair candidate, FeaturePair earlier, double epsilon_c,
                                     double epsilon_radius = -1.0);
 
+// The mirror veto's term for one pair: chi_p chi_q (terminal_chirality.h; 0 for junctions, and
+// when either graph has no chirality). Its sum over an elector is negative for a mirror image.
+[[nodiscard]] double chirality_product(const FeatureGraph& P, const FeatureGraph& Q, FeaturePair pair);
+
 // T3 local topology: the closest junctions (by skeletal geodesic) of p_k and q_k among the nodes
 // already in the set must form one of its pairs, when both exist. Ties: the earlier pair wins.
 [[nodiscard]] bool passes_topology_test(const FeatureGraph& P, const FeatureGraph& Q,
