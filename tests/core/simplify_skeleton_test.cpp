@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <tuple>
+#include <vector>
+
 #include <algorithm>
 #include <stdexcept>
 
@@ -252,6 +255,30 @@ TEST(SimplifySkeleton, ClusterReachingFarAgainstItsStemStays) {
   const auto result = simplify_skeleton(g, clusters_only(0.2));
   EXPECT_EQ(result.clusters_collapsed, 0);
   EXPECT_EQ(result.terminals_after, 7);
+}
+
+// A person-like body: head and one plain arm on the body junction, two legs, and a hand with
+// five fingers, so the hand holds more terminals (5) than the rest (4). It is still the shorter
+// side by skeletal length, so it collapses to one finger; the body, seen from the hand junction,
+// is the longer side and stays.
+TEST(SimplifySkeleton, HandWithMoreTipsThanTheRestCollapsesByLength) {
+  SkeletonGraph g;
+  const int body = add_node(&g, 0, 0, 1.0, 0);
+  add_arm(&g, body, 0, 1, 8, 0.5);     // head
+  add_arm(&g, body, -1, 0, 20, 0.3);   // the other arm
+  add_arm(&g, body, -1, -1, 25, 0.3);  // legs
+  add_arm(&g, body, 1, -1, 25, 0.3);
+  const int hand = add_arm(&g, body, 1, 0, 20, 0.3);
+  for (const auto& [dx, dy, steps] : std::vector<std::tuple<double, double, int>>{
+           {0.6, 0.8, 2}, {0.8, 0.6, 3}, {1, 0, 4}, {0.8, -0.6, 3}, {0.6, -0.8, 2}}) {
+    add_arm(&g, hand, dx, dy, steps, 0.1);
+  }
+  const auto result = simplify_skeleton(g, clusters_only(0.3));
+  EXPECT_EQ(result.terminals_before, 9);
+  EXPECT_EQ(result.clusters_collapsed, 1);
+  EXPECT_EQ(result.junctions_after, 1);
+  EXPECT_EQ(result.terminals_after, 5);
+  EXPECT_EQ(total_vertices(result.skeleton), total_vertices(g));
 }
 
 TEST(SimplifySkeleton, ClusterWithALoopThroughItsJunctionStays) {

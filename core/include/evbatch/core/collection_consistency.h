@@ -21,16 +21,14 @@ namespace evbatch {
 
 struct CollectionConsistencyOptions {
   // alpha: the support the direct answer gives its own pairs, in composed paths (each third
-  // model that agrees adds 1). Large values keep the direct answer. Measured on SMAL_r (32 models,
-  // 30 third models per pair): 2 / 4 / 6 / 8 gave 0.907 / 0.911 / 0.907 / 0.902 precision (with
-  // min_support = alpha for 4, 6); run on either half alone (14 third models) 4 gives 0.888 and
-  // 0.921 (2: 0.905, 0.923; 8: 0.845, 0.914); the zoo (5 third models per quadruped pair) needs
-  // >= 4 not to lose precision.
+  // model that agrees adds 1). Large values keep the direct answer; the zoo (5 third models per
+  // quadruped pair) needs >= 4 not to lose precision (rows `default+collection_direct_weight_*`
+  // of docs/ablation_smal_r.md and docs/ablation_zoo.md).
   int direct_weight = 4;
   // Pairs with less support are never returned (>= 1). Equal to direct_weight: a pair the direct
   // answer did not return needs as many agreeing third models as the direct answer counts for
-  // (1 instead: SMAL_r 0.909 vs 0.911, the zoo 0.279 / 0.300 vs 0.306 / 0.237: composed pairs
-  // with little support fill in what the direct answer left out, mostly wrongly).
+  // (with 1, composed pairs with little support fill in what the direct answer left out, mostly
+  // wrongly: row `default+collection_min_support_1`).
   int min_support = 4;
 
   // Throws std::invalid_argument unless direct_weight >= 0 and min_support >= 1.

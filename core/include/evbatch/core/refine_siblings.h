@@ -18,16 +18,12 @@
 namespace evbatch {
 
 struct SiblingRefinementOptions {
-  // On by default: with the original positions (below) and the length term it
-  // raised SMAL_r from 0.756/0.766 to 0.783/0.790 (precision/recall; 0.778/0.784 without the
-  // length term), both halves and every family up or equal, the zoo up (docs/ablation_*.md).
-  // Off is the paper.
+  // Off is the paper. The defaults below were chosen on SMAL_r half A and confirmed on half B
+  // and the zoo: the `*refine*` rows of docs/ablation_smal_r.md and docs/ablation_zoo.md.
   bool enabled = true;
   // Which coordinates give the directions and the aligning rotation: false = the original
   // model positions (R from the matched pairs, so no shared orientation is assumed), true = the
-  // MDS pose-normalised embedding T4 uses (§4.2). The embedding kept a left/right sense poorly
-  // and cost the cow family 0.04; even with the rotation fitted to the ground truth it reached
-  // only 0.80, so direction cues alone cannot settle heads (see README).
+  // MDS pose-normalised embedding T4 uses (§4.2), which keeps a left/right sense poorly.
   bool use_embedding = false;
   // A group is re-assigned only when its cost (sum over its pairs of ||R d_p - d_q||^2 for the
   // unit directions d, in [0, 4] per pair, minus the vote term, plus the length term below)
@@ -35,31 +31,23 @@ struct SiblingRefinementOptions {
   double min_improvement = 0.0;
   // Weight of the votes in the group's cost: each pair adds -vote_weight * s_pq / max s in the
   // group, so directions only overturn near-ties when this is large (dimensionless; 0 = the
-  // directions alone). 2: tied best of 0, 1, 1.5, 2, 3, 4, 6 on half A of SMAL_r (with 3),
-  // confirmed on half B, measured before the length term existed; with it, 1 is marginally
-  // ahead on half A (0.770 vs 0.765 precision) but costs the hippo and horse families, and 0 is
-  // far worse (0.723; 0.707 before): directions alone mislead.
+  // directions alone, which mislead).
   double vote_weight = 2.0;
   // Weight of a branch-length term: each pair adds length_weight * (l_p - l_q)^2, l = the tip's
   // skeletal path length from the junction over the longest in its group (a nose is the
   // longest tip of a head in nearly every SMAL_r model, ears shorter; dimensionless, 0 = off).
-  // 4: the largest of 1, 2, 4, 6, 8, 12, 16, 32 that lost no family (half A best at 16, with
-  // the hippo family down one pair); +0.005 / +0.006 on SMAL_r, both halves, the zoo up.
   double length_weight = 4.0;
   // Weight of a handedness term: for each two matched tips of a group, the sign of
   // det[s, d_a, d_b] (unit directions from the junction in the coordinates use_embedding picks,
-  // s towards the nearest other matched junction) must agree on both sides, else the pair of pairs costs
-  // handedness_weight * |t_p t_q| (t = that determinant; dimensionless, 0 = off). A left/right
-  // swap of two tips flips the sign however the limbs are posed, as long as they do not cross
-  // (a cyclic permutation of three keeps every sign: the direction term settles those). Session
-  // 4: 4 = the largest of 0.5-32 that lost no family; SMAL_r 0.841 / 0.841 -> 0.857 / 0.857,
-  // half A +0.031, half B +0.005, every family up or equal (cow +0.064); the zoo -1 pair.
-  // Half A alone would pick 12 (0.872) at a canine loss of 0.036. Must be >= 0 (throws).
+  // s towards the nearest other matched junction) must agree on both sides, else the pair of
+  // pairs costs handedness_weight * |t_p t_q| (t = that determinant; dimensionless, 0 = off). A
+  // left/right swap of two tips flips the sign however the limbs are posed, as long as they do
+  // not cross (a cyclic permutation of three keeps every sign: the direction term settles
+  // those). Must be >= 0 (throws).
   double handedness_weight = 4.0;
   // Group each tip under its nearest *matched* junction rather than its nearest junction, so a
-  // spurious unmatched junction near a foot does not take the foot out of every group. SMAL_r:
-  // 0.790/0.797 (vs 0.783/0.790), half A +0.018, but half B -0.001, canine -1 pair and the zoo
-  // 0.255/0.221 (vs 0.262/0.227), so off.
+  // spurious unmatched junction near a foot does not take the foot out of every group (off: it
+  // lost on SMAL_r half B and the zoo).
   bool group_by_matched_junctions = false;
   // Largest number of terminals on either side of a group (the search is exhaustive).
   int max_group_size = 6;

@@ -12,7 +12,7 @@ struct SimplifySkeletonOptions {
   // A terminal branch (terminal ... degree-2 nodes ... junction) is pruned when its skeletal
   // length is below prune_ratio x the junction's radius (dimensionless; 0 disables pruning).
   // 0.5: with a medially centred MCF the skeletons have few spurs, and short real tips such as
-  // ears survive (+0.010 on SMAL_r against 1.0, both halves).
+  // ears survive (docs/skeletons.md).
   double prune_ratio = 0.5;
   // Two junctions joined by a path of degree-2 nodes shorter than merge_ratio x the larger of
   // their radii become one node (dimensionless; 0 disables merging).
@@ -27,11 +27,8 @@ struct SimplifySkeletonOptions {
   // cluster_ratio x the stem's length, the subtree becomes one terminal branch, the one to its
   // tip farthest from the junction (dimensionless; 0 disables). Pendant: the subtree with its
   // stem is shorter (total skeletal length) than the rest of the skeleton and has no cycle
-  // through the junction. Applied after the
-  // other operations, smallest ratio first. 0.3: chosen on SMAL_r half A among 0.2-0.7 (0.933,
-  // 0.939, 0.940, 0.919, 0.800 at 0.2, 0.3, 0.35, 0.4, 0.5: heads collapse from 0.4 on),
-  // confirmed on half B (0.907 -> 0.910), the zoo (0.395 -> 0.424) and the humans (0.604 ->
-  // 0.683, FAUST's open hands).
+  // through the junction. Applied after the other operations, smallest ratio first. From 0.4 on,
+  // heads collapse (choice: docs/skeletons.md, "Defaults chosen with the adaptive remeshing").
   double cluster_ratio = 0.3;
   // Drop every component but the one with the most nodes (ties: lowest node index).
   bool keep_largest_component = true;

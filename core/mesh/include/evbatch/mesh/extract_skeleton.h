@@ -27,9 +27,8 @@ struct McfSkeletonOptions {
   // Velocity weight w_H of the flow: larger = better mesh quality, slower (CGAL 0.1).
   double quality_speed_tradeoff = 0.1;
   // Medial attraction weight w_M (CGAL 0.2); used when is_medially_centered. 0.8 with the
-  // adaptive remeshing (RemeshOptions): chosen on SMAL_r half A among 0.5-1.0 (0.874, 0.889,
-  // 0.874, 0.933, 0.897, 0.900 pooled final precision), confirmed on half B (0.907); MCF is
-  // chaotic in it, so neighbours differ by up to 0.04 (docs/skeletons.md).
+  // adaptive remeshing (RemeshOptions), chosen on SMAL_r half A; MCF is chaotic in it
+  // (docs/skeletons.md, "Defaults chosen with the adaptive remeshing").
   double medially_centered_speed_tradeoff = 0.8;
   // Attract the flow to the Voronoi poles so the skeleton is medially centred (CGAL true).
   bool is_medially_centered = true;
