@@ -1,6 +1,7 @@
 #include "evbatch/core/collection_consistency.h"
 
 #include <algorithm>
+#include <cstdint>
 #include <numeric>
 #include <stdexcept>
 #include <string>
@@ -51,7 +52,42 @@ void CorrespondenceCollection::add(int a, int b, const std::vector<MatchedPair>&
 void CollectionConsistencyOptions::validate() const {
   if (direct_weight < 0) throw std::invalid_argument("collection consistency: direct_weight must be >= 0");
   if (min_support < 1) throw std::invalid_argument("collection consistency: min_support must be >= 1");
+  if (max_third_models < 0) {
+    throw std::invalid_argument("collection consistency: max_third_models must be >= 0");
+  }
 }
+
+namespace {
+
+// SplitMix64's finaliser: a fixed, well-mixed 64-bit hash (the same on every platform).
+std::uint64_t mix(std::uint64_t x) {
+  x += 0x9e3779b97f4a7c15ULL;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
+  return x ^ (x >> 31);
+}
+
+// The order in which the k-limited stage consults the models for the pair (a, b): the i-th is
+// (start + i x stride) mod n, with stride coprime to n, so n steps visit every model once.
+struct ThirdModelOrder {
+  std::uint64_t start = 0;
+  std::uint64_t stride = 1;
+  std::uint64_t count = 1;
+  ThirdModelOrder(int a, int b, int n) : count(static_cast<std::uint64_t>(std::max(n, 1))) {
+    const std::uint64_t key = mix((static_cast<std::uint64_t>(std::min(a, b)) << 32) |
+                                  static_cast<std::uint32_t>(std::max(a, b)));
+    start = key % count;
+    if (count > 1) {
+      stride = 1 + mix(key) % (count - 1);
+      while (std::gcd(stride, count) != 1) stride = stride % (count - 1) + 1;
+    }
+  }
+  [[nodiscard]] int operator[](std::uint64_t i) const {
+    return static_cast<int>((start + (i % count) * stride) % count);
+  }
+};
+
+}  // namespace
 
 ConsistentAnswer CorrespondenceCollection::consistent(int a, int b,
                                                       const CollectionConsistencyOptions& options) const {
@@ -66,11 +102,17 @@ ConsistentAnswer CorrespondenceCollection::consistent(int a, int b,
   for (int p = 0; p < static_cast<int>(direct.size()); ++p) {
     if (direct[p] >= 0) support[static_cast<std::size_t>(p) * nq + direct[p]] += options.direct_weight;
   }
-  for (int c = 0; c < model_count(); ++c) {
+  // Every third model in index order, or the first k with answers in the pair's own order.
+  const bool limited = options.max_third_models > 0;
+  const ThirdModelOrder order_of_thirds(a, b, model_count());
+  for (int i = 0; i < model_count(); ++i) {
+    const int c = limited ? order_of_thirds[static_cast<std::uint64_t>(i)] : i;
     if (c == a || c == b) continue;
+    if (limited && answer.third_models == options.max_third_models) break;
     const std::vector<int>& to_c = map(a, c);
     const std::vector<int>& c_to_b = map(c, b);
     if (to_c.empty() || c_to_b.empty()) continue;
+    ++answer.third_models;
     for (int p = 0; p < np; ++p) {
       const int x = to_c[p];
       if (x < 0 || c_to_b[x] < 0) continue;

@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <map>
@@ -61,14 +62,18 @@ class Progress {
   void update(int models_done, int models, int pairs_done, int pairs) {
     std::lock_guard<std::mutex> lock(mutex_);
     models_done_ = models_done, models_ = models, pairs_done_ = pairs_done, pairs_ = pairs;
+    if (pairs_done > 0 && first_pair_done_ < 0) {
+      first_pair_done_ = pairs_done;
+      first_pair_time_ = std::chrono::steady_clock::now();
+    }
     if (quiet_) return;
     if (tty_) {
       draw_bar();
     } else if (pairs > 0 && (pairs_done == pairs || pairs_done % std::max(1, pairs / 10) == 0) &&
                pairs_done != last_logged_) {
       last_logged_ = pairs_done;
-      std::fprintf(stderr, "progress: %d/%d models, %d/%d pairs\n", models_done, models, pairs_done,
-                   pairs);
+      std::fprintf(stderr, "progress: %d/%d models, %d/%d pairs%s\n", models_done, models, pairs_done,
+                   pairs, rate_text().c_str());
     }
   }
   void finish() {
@@ -86,12 +91,31 @@ class Progress {
     const int width = 30;
     const double fraction = pairs_ > 0 ? static_cast<double>(pairs_done_) / pairs_ : 0.0;
     const int filled = static_cast<int>(fraction * width);
-    std::fprintf(stderr, "\r\033[K[%s%s] models %d/%d  pairs %d/%d", std::string(filled, '#').c_str(),
-                 std::string(width - filled, '.').c_str(), models_done_, models_, pairs_done_, pairs_);
+    std::fprintf(stderr, "\r\033[K[%s%s] models %d/%d  pairs %d/%d%s", std::string(filled, '#').c_str(),
+                 std::string(width - filled, '.').c_str(), models_done_, models_, pairs_done_, pairs_,
+                 rate_text().c_str());
     bar_shown_ = true;
+  }
+  // ", 812 pairs/s, ETA 3m 05s": pairs finished since the first one over the time since then.
+  std::string rate_text() const {
+    if (first_pair_done_ < 0 || pairs_done_ <= first_pair_done_) return "";
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - first_pair_time_).count();
+    if (!(seconds > 0.0)) return "";
+    const double rate = (pairs_done_ - first_pair_done_) / seconds;
+    const long left = std::lround((pairs_ - pairs_done_) / rate);
+    char text[96];
+    if (left >= 3600) {
+      std::snprintf(text, sizeof text, ", %.0f pairs/s, ETA %ldh %02ldm", rate, left / 3600, left % 3600 / 60);
+    } else {
+      std::snprintf(text, sizeof text, ", %.0f pairs/s, ETA %ldm %02lds", rate, left / 60, left % 60);
+    }
+    return text;
   }
   std::mutex mutex_;
   bool quiet_, tty_;
+  int first_pair_done_ = -1;
+  std::chrono::steady_clock::time_point first_pair_time_;
   bool bar_shown_ = false;
   int models_done_ = 0, models_ = 0, pairs_done_ = 0, pairs_ = 0, last_logged_ = -1;
 };

@@ -50,8 +50,11 @@ CollectionStageResult run_collection_stage(const RunConfig& config, const PairTo
     eval::PairScore score;
     if (r.scored) score = eval::score_pair(r.answer.labels_a, r.answer.labels_b, returned);
     json list = json::array();
-    const double most_support =
-        config.collection.consistency.direct_weight + static_cast<double>(config.models.size()) - 2.0;
+    // The largest support a pair can get: the direct answer and every consulted third model.
+    const int k = config.collection.consistency.max_third_models;
+    const double third_models = static_cast<double>(config.models.size()) - 2.0;
+    const double most_support = config.collection.consistency.direct_weight +
+                                (k > 0 ? std::min(third_models, static_cast<double>(k)) : third_models);
     std::vector<eval::RatedVerdict> rated;
     for (std::size_t i = 0; i < answer.pairs.size(); ++i) {
       const MatchedPair& m = answer.pairs[i];

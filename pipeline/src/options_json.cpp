@@ -182,6 +182,7 @@ void describe(V& v, CollectionStageOptions& o) {
   v("enabled", o.enabled);
   v("direct_weight", o.consistency.direct_weight);
   v("min_support", o.consistency.min_support);
+  v("max_third_models", o.consistency.max_third_models);
 }
 template <class V>
 void describe(V& v, EvalStageOptions& o) {

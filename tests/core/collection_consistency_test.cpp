@@ -2,7 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdint>
+#include <string>
 #include <utility>
+#include <vector>
 
 namespace evbatch {
 namespace {
@@ -141,6 +144,85 @@ TEST(CollectionConsistency, TheOrderOfAddingDoesNotMatter) {
   }
 }
 
+// n models of 6 features (2 junctions); every pair but every fifth has an answer: a random 1-1
+// map of junctions to junctions and terminals to terminals (fixed seed), some nodes unmatched.
+CorrespondenceCollection random_collection(int n) {
+  CorrespondenceCollection c(std::vector<CollectionModel>(n, CollectionModel{6, 2}));
+  std::uint32_t state = 12345;
+  const auto next = [&state](int bound) {
+    state = state * 1664525u + 1013904223u;
+    return static_cast<int>((state >> 8) % static_cast<std::uint32_t>(bound));
+  };
+  int k = 0;
+  for (int a = 0; a < n; ++a) {
+    for (int b = a + 1; b < n; ++b) {
+      if (++k % 5 == 0) continue;
+      std::vector<int> junctions = {0, 1}, terminals = {2, 3, 4, 5};
+      for (int i = 1; i > 0; --i) std::swap(junctions[i], junctions[next(i + 1)]);
+      for (int i = 3; i > 0; --i) std::swap(terminals[i], terminals[next(i + 1)]);
+      Pairs answer = {{0, junctions[0]}, {1, junctions[1]}};
+      for (int t = 0; t < 4; ++t) {
+        if (next(4) != 0) answer.emplace_back(2 + t, terminals[t]);
+      }
+      c.add(a, b, matched(answer));
+    }
+  }
+  return c;
+}
+
+void expect_same_answer(const ConsistentAnswer& x, const ConsistentAnswer& y) {
+  ASSERT_EQ(x.pairs.size(), y.pairs.size());
+  for (std::size_t i = 0; i < x.pairs.size(); ++i) {
+    EXPECT_EQ(x.pairs[i].p, y.pairs[i].p);
+    EXPECT_EQ(x.pairs[i].q, y.pairs[i].q);
+    EXPECT_EQ(x.pairs[i].votes, y.pairs[i].votes);
+  }
+  EXPECT_EQ(x.composed_paths, y.composed_paths);
+  EXPECT_EQ(x.kept, y.kept);
+  EXPECT_EQ(x.third_models, y.third_models);
+}
+
+TEST(CollectionConsistency, KThirdModelsAtNMinusTwoEqualTheFullStage) {
+  const int n = 12;
+  const CorrespondenceCollection c = random_collection(n);
+  CollectionConsistencyOptions full, limited;
+  full.max_third_models = 0;
+  limited.max_third_models = n - 2;
+  int composed = 0;
+  for (int a = 0; a < n; ++a) {
+    for (int b = 0; b < n; ++b) {
+      if (a == b) continue;
+      SCOPED_TRACE(std::to_string(a) + "-" + std::to_string(b));
+      const ConsistentAnswer all = c.consistent(a, b, full);
+      expect_same_answer(all, c.consistent(a, b, limited));
+      composed += all.composed_paths;
+    }
+  }
+  EXPECT_GT(composed, 0);
+}
+
+TEST(CollectionConsistency, KThirdModelsAreAtMostKTheSameBothWaysAndDeterministic) {
+  const int n = 12;
+  const CorrespondenceCollection c = random_collection(n);
+  CollectionConsistencyOptions options, full;
+  options.max_third_models = 3;
+  full.max_third_models = 0;
+  int limited_pairs = 0;
+  for (int a = 0; a < n; ++a) {
+    for (int b = a + 1; b < n; ++b) {
+      const ConsistentAnswer ab = c.consistent(a, b, options), ba = c.consistent(b, a, options);
+      EXPECT_LE(ab.third_models, 3);
+      EXPECT_EQ(ab.third_models, ba.third_models);
+      EXPECT_EQ(ab.composed_paths, ba.composed_paths);  // the same third models, both ways
+      EXPECT_LE(ab.composed_paths, c.consistent(a, b, full).composed_paths);
+      expect_same_answer(ab, c.consistent(a, b, options));
+      limited_pairs += c.consistent(a, b, full).third_models > 3 ? 1 : 0;
+      if (c.consistent(a, b, full).third_models >= 3) EXPECT_EQ(ab.third_models, 3);
+    }
+  }
+  EXPECT_GT(limited_pairs, 0);
+}
+
 TEST(CollectionConsistency, RejectsBadInput) {
   EXPECT_THROW(CorrespondenceCollection({{2, 3}}), std::invalid_argument);  // junctions > features
   CorrespondenceCollection c({{3, 1}, {3, 1}});
@@ -154,6 +236,9 @@ TEST(CollectionConsistency, RejectsBadInput) {
   CollectionConsistencyOptions bad;
   bad.min_support = 0;
   EXPECT_THROW((void)c.consistent(0, 1, bad), std::invalid_argument);
+  CollectionConsistencyOptions negative_k;
+  negative_k.max_third_models = -1;
+  EXPECT_THROW((void)c.consistent(0, 1, negative_k), std::invalid_argument);
 }
 
 }  // namespace

@@ -30,8 +30,17 @@ struct CollectionConsistencyOptions {
   // (with 1, composed pairs with little support fill in what the direct answer left out, mostly
   // wrongly: row `default+collection_min_support_1`).
   int min_support = 4;
+  // k: each pair's support comes from at most this many third models (0: every one). 50: more
+  // than any set measured here has (quality grows with k up to all: docs/performance.md,
+  // "Collection stage"), so their figures are those of the full stage. They are
+  // taken in a fixed pseudo-random order per pair (a stride through the models from a start
+  // both drawn from a hash of the two models), skipping those without answers to both, so the
+  // choice is deterministic, the same for (a, b) and (b, a), and costs O(k) per pair: the stage
+  // is O(models^2 x k x features) instead of O(models^3 x features).
+  int max_third_models = 50;
 
-  // Throws std::invalid_argument unless direct_weight >= 0 and min_support >= 1.
+  // Throws std::invalid_argument unless direct_weight >= 0, min_support >= 1 and
+  // max_third_models >= 0.
   void validate() const;
 };
 
@@ -44,6 +53,7 @@ struct CollectionModel {
 struct ConsistentAnswer {
   std::vector<MatchedPair> pairs;  // in the order chosen; votes = support
   int composed_paths = 0;          // third-model paths that gave support
+  int third_models = 0;            // third models with answers to both that were consulted
   int kept = 0;                    // pairs also in the direct answer
 };
 
