@@ -8,25 +8,18 @@
 
 #include "evbatch/core/feature_graph.h"
 #include "synthetic_skeleton.h"
+#include "test_graphs.h"
 
 namespace evbatch {
 namespace {
 
-struct Named {
-  FeatureGraph graph;
-  std::vector<std::string> names;  // by feature index
-  int index(const std::string& name) const {
-    return static_cast<int>(std::find(names.begin(), names.end(), name) - names.begin());
-  }
-};
+using Named = testing::NamedFeatureGraph;
 
 Named quadruped(const Eigen::Matrix3d& rotation = Eigen::Matrix3d::Identity()) {
   std::vector<std::string> node_names;
   const SkeletonGraph s = testing::make_quadruped({}, &node_names);
-  Named out;
-  out.graph = build_feature_graph(testing::transformed(s, rotation, 1.4, Eigen::Vector3d(1, 2, 3)), {}).graph;
-  for (int skeletal : out.graph.skeletal_index) out.names.push_back(node_names[skeletal]);
-  return out;
+  return testing::named_feature_graph(
+      testing::transformed(s, rotation, 1.4, Eigen::Vector3d(1, 2, 3)), node_names);
 }
 
 // The identity correspondence between two copies, every pair with `votes` votes.

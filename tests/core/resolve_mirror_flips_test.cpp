@@ -10,26 +10,19 @@
 #include "evbatch/core/feature_graph.h"
 #include "evbatch/core/match_shapes.h"
 #include "synthetic_skeleton.h"
+#include "test_graphs.h"
 
 namespace evbatch {
 namespace {
 
-struct Named {
-  FeatureGraph graph;
-  std::vector<std::string> names;  // by feature index
-  int index(const std::string& name) const {
-    return static_cast<int>(std::find(names.begin(), names.end(), name) - names.begin());
-  }
-};
+using Named = testing::NamedFeatureGraph;
 
 Named person(const testing::PersonShape& shape = {},
              const Eigen::Matrix3d& rotation = Eigen::Matrix3d::Identity()) {
   std::vector<std::string> node_names;
   const SkeletonGraph s = testing::make_person(shape, &node_names);
-  Named out;
-  out.graph = build_feature_graph(testing::transformed(s, rotation, 1.3, Eigen::Vector3d(2, 0, 1)), {}).graph;
-  for (const int skeletal : out.graph.skeletal_index) out.names.push_back(node_names[skeletal]);
-  return out;
+  return testing::named_feature_graph(
+      testing::transformed(s, rotation, 1.3, Eigen::Vector3d(2, 0, 1)), node_names);
 }
 
 std::vector<MatchedPair> by_name(const Named& a, const Named& b,
