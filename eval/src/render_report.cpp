@@ -27,6 +27,13 @@ RunView::Display display_from_json(const json& display, const std::string& sourc
   return out;
 }
 
+std::map<std::string, std::string> collection_pairs_of(const json& collection) {
+  std::map<std::string, std::string> out;
+  if (!collection.is_object() || !collection.contains("pairs")) return out;
+  for (const json& p : collection.at("pairs")) out[text_or(p, "a") + "|" + text_or(p, "b")] = p.dump();
+  return out;
+}
+
 ReportResult render_report(const RunView& view, const ReportMeshProvider& mesh_for_model,
                            const ReportOptions& options) {
   const auto start = std::chrono::steady_clock::now();
@@ -43,12 +50,7 @@ ReportResult render_report(const RunView& view, const ReportMeshProvider& mesh_f
   if (!models_json.is_array())
     throw std::runtime_error(models_path.string() + ": expected an array of models");
   // The collection stage's answer per pair ("a|b"), shown as the method collection_consistency.
-  std::map<std::string, const json*> collection_of;
-  if (view.collection.is_object() && view.collection.contains("pairs")) {
-    for (const json& p : view.collection.at("pairs")) {
-      collection_of[text_or(p, "a") + "|" + text_or(p, "b")] = &p;
-    }
-  }
+  const std::map<std::string, std::string>& collection_of = view.collection_pairs;
   const std::string final_method = text_or(summary, "method", "electors_voting");
 
   // Models, in display order: grouped by class (first appearance), run order within a class.
@@ -192,8 +194,9 @@ ReportResult render_report(const RunView& view, const ReportMeshProvider& mesh_f
       const auto found = collection_of.find(text_or(member(pair, "a", path), "id") + "|" +
                                             text_or(member(pair, "b", path), "id"));
       if (found != collection_of.end()) {
-        pair["methods"][kCollectionMethodName] = {{"counts", found->second->value("counts", json())},
-                                                  {"pairs", found->second->value("pairs", json::array())}};
+        const json entry = json::parse(found->second);
+        pair["methods"][kCollectionMethodName] = {{"counts", entry.value("counts", json())},
+                                                  {"pairs", entry.value("pairs", json::array())}};
         if (pair["methods"][kCollectionMethodName]["counts"].is_null()) {
           pair["methods"][kCollectionMethodName].erase("counts");
         }

@@ -320,18 +320,21 @@ PairExecution execute_pairs(const RunConfig& config, const RunOptions& options,
     if (options.resume && a.ok && b.ok &&
         load_pair_outcome(path, pair_fingerprint(a, b, config), s, outcome)) {
       outcome.match_seconds = -1.0;  // marks a resumed pair
-      return outcome;
+    } else {
+      outcome = match_pair(s, a, b, config);
+      // Written here, in parallel (every name is already in the marker), not by the in-order
+      // writer: a result waiting in the sequencer for an earlier pair (one whose model is still
+      // being extracted) then holds its counts, not its 15 kB file.
+      if (outcome.ok) write_file_atomic(path, outcome.pair_json);
     }
-    return match_pair(s, a, b, config);
+    std::string().swap(outcome.pair_json);
+    return outcome;
   }, kPairPriority);
   tbb::flow::sequencer_node<PairOutcome> in_order(
       graph, [](const PairOutcome& o) { return static_cast<std::size_t>(o.sequence); });
   tbb::flow::function_node<PairOutcome> writer(graph, serial, [&](const PairOutcome& o) {
     ++pairs_done;
     last_pair_end = std::chrono::steady_clock::now();
-    if (o.ok && o.match_seconds >= 0) {
-      write_file_atomic((out_dir / "pairs" / pair_file_name(o.a, o.b)).string(), o.pair_json);
-    }
     run.totals.add(o);
     json record = {{"index", pair_indices[o.sequence]}, {"a", o.a}, {"b", o.b}, {"ok", o.ok}};
     if (o.ok) {
@@ -439,18 +442,19 @@ RunReport write_run_outputs(const RunConfig& config, OutputDir& dir,
   std::string final_method = "electors_voting";
   double collection_seconds = -1.0;
   int collection_changed = 0;
-  json collection_file;  // collection.json's content when the stage ran, for the report
+  // Each pair's collection.json entry when the stage ran, for the report.
+  std::map<std::string, std::string> collection_entries;
   if (config.collection.enabled) {
     try {
-      const CollectionStageResult collection = run_collection_stage(config, totals);
+      CollectionStageResult collection = run_collection_stage(config, totals);
       for (eval::ScoredPair& s : scored) {
         const auto it = collection.counts.find({s.a, s.b});
         if (it != collection.counts.end()) s.by_method[kCollectionMethod] = it->second;
         const auto rated = collection.rated.find({s.a, s.b});
         if (rated != collection.rated.end()) s.rated[kCollectionMethod] = rated->second;
       }
-      put("collection.json", collection.file.dump(1) + "\n");
-      collection_file = collection.file;
+      put("collection.json", std::move(collection.text));
+      collection_entries = std::move(collection.entries);
       final_method = kCollectionMethod;
       collection_seconds = collection.seconds;
       collection_changed = collection.pairs_changed;
@@ -585,14 +589,16 @@ RunReport write_run_outputs(const RunConfig& config, OutputDir& dir,
       view.summary = summary;
       for (const ModelOutputs& m : models) {
         view.models.push_back(m.record);
-        if (!m.ok) continue;
+        // Skeletons and display proxies are drawn on pair pages only (and are large: ~1 MB a
+        // parsed skeleton), so without pair pages they are not loaded.
+        if (!m.ok || !config.report.pair_pages) continue;
         view.skeletons[m.id] = json::parse(m.skeleton_json);
         if (!m.display_json.empty()) {
           view.displays[m.id] = eval::display_from_json(json::parse(m.display_json),
                                                         "skeletons/" + m.id + ".display.json");
         }
       }
-      view.collection = collection_file;
+      view.collection_pairs = std::move(collection_entries);
       for (const PairTotals::Answered& a : totals.answered) {
         view.pair_files.push_back("pairs/" + pair_file_name(a.a, a.b));
       }

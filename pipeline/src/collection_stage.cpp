@@ -11,6 +11,23 @@
 namespace evbatch::pipeline {
 using nlohmann::json;
 
+namespace {
+
+// `text` (a dump(1) of one value: no raw newline inside its strings) with `depth` spaces before
+// every line, or every line but the first.
+std::string indented(const std::string& text, int depth, bool first_line = true) {
+  const std::string pad(static_cast<std::size_t>(depth), ' ');
+  std::string out = first_line ? pad : "";
+  out.reserve(text.size() + text.size() / 8);
+  for (const char c : text) {
+    out += c;
+    if (c == '\n') out += pad;
+  }
+  return out;
+}
+
+}  // namespace
+
 CollectionStageResult run_collection_stage(const RunConfig& config, const PairTotals& totals) {
   const auto start = std::chrono::steady_clock::now();
   std::map<std::string, int> index;
@@ -35,7 +52,11 @@ CollectionStageResult run_collection_stage(const RunConfig& config, const PairTo
   }
 
   CollectionStageResult result;
-  json pairs = json::array();
+  // collection.json's text, written in nlohmann's (sorted) key order with each value as dump(1)
+  // writes it at its depth; "pairs" grows entry by entry below.
+  result.text = "{\n \"format\": \"evbatch.collection\",\n \"options\": " +
+                indented(options_to_json(config.collection).dump(1), 1, false) + ",\n \"pairs\": [";
+  bool first_entry = true;
   for (const PairTotals::Answered& r : totals.answered) {
     const ConsistentAnswer answer =
         collection.consistent(model_index(r.a), model_index(r.b), config.collection.consistency);
@@ -80,13 +101,14 @@ CollectionStageResult run_collection_stage(const RunConfig& config, const PairTo
       result.counts[{r.a, r.b}] = score.counts;
       result.rated[{r.a, r.b}] = std::move(rated);
     }
-    pairs.push_back(std::move(entry));
+    result.text += first_entry ? "\n" : ",\n";
+    result.text += indented(entry.dump(1), 2);
+    first_entry = false;
+    result.entries[r.a + "|" + r.b] = entry.dump();
   }
-  result.file = {{"format", "evbatch.collection"},
-                 {"version", 1},
-                 {"options", options_to_json(config.collection)},
-                 {"pairs_changed", result.pairs_changed},
-                 {"pairs", std::move(pairs)}};
+  result.text += first_entry ? "]" : "\n ]";
+  result.text += ",\n \"pairs_changed\": " + std::to_string(result.pairs_changed) +
+                 ",\n \"version\": 1\n}\n";
   result.seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;

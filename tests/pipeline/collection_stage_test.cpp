@@ -40,7 +40,9 @@ TEST(CollectionStage, RepairsTheInconsistentPairAndScoresIt) {
   EXPECT_EQ(repaired.ground_truth, 4);
   EXPECT_EQ(result.counts.at({"m2", "m5"}).correct, 4);
 
-  const nlohmann::json& file = result.file;
+  const nlohmann::json file = nlohmann::json::parse(result.text);
+  // The text is built pair by pair; it is exactly what dump(1) of its own tree writes.
+  EXPECT_EQ(file.dump(1) + "\n", result.text);
   EXPECT_EQ(file.at("format"), "evbatch.collection");
   EXPECT_EQ(file.at("pairs_changed"), 1);
   ASSERT_EQ(file.at("pairs").size(), 21u);
@@ -52,13 +54,23 @@ TEST(CollectionStage, RepairsTheInconsistentPairAndScoresIt) {
     EXPECT_EQ(p.at("verdict"), "correct") << p.dump();
     EXPECT_EQ(p.at("label_a"), p.at("label_b"));
   }
+  ASSERT_EQ(result.entries.size(), 21u);
+  EXPECT_EQ(nlohmann::json::parse(result.entries.at("m0|m1")), first);
+}
+
+TEST(CollectionStage, AnEmptyCollectionIsStillTheCanonicalText) {
+  const CollectionStageResult result = run_collection_stage(seven_models(), PairTotals{});
+  EXPECT_EQ(nlohmann::json::parse(result.text).dump(1) + "\n", result.text);
+  EXPECT_TRUE(nlohmann::json::parse(result.text).at("pairs").empty());
 }
 
 TEST(CollectionStage, UnscoredPairsGetAnswersButNoCounts) {
   const CollectionStageResult result = run_collection_stage(seven_models(), seven_answers(false));
   EXPECT_TRUE(result.counts.empty());
-  EXPECT_EQ(result.file.at("pairs").at(0).at("pairs").at(2).at("verdict"), "not_judged");
-  EXPECT_FALSE(result.file.at("pairs").at(0).contains("counts"));
+  const nlohmann::json file = nlohmann::json::parse(result.text);
+  EXPECT_EQ(file.dump(1) + "\n", result.text);
+  EXPECT_EQ(file.at("pairs").at(0).at("pairs").at(2).at("verdict"), "not_judged");
+  EXPECT_FALSE(file.at("pairs").at(0).contains("counts"));
 }
 
 TEST(CollectionStage, AModelMissingFromTheConfigIsAnError) {

@@ -33,7 +33,7 @@ inline RunView load_run_view(const std::filesystem::path& dir) {
   RunView view;
   view.summary = read_json_file(dir / "summary.json");
   view.models = read_json_file(dir / "models.json");
-  if (fs::exists(dir / "collection.json")) view.collection = read_json_file(dir / "collection.json");
+  if (fs::exists(dir / "collection.json")) view.collection_pairs = collection_pairs_of(read_json_file(dir / "collection.json"));
   if (view.models.is_array()) {
     for (const nlohmann::json& m : view.models) {
       if (!m.is_object() || !m.contains("id")) continue;

@@ -36,7 +36,9 @@ using ReportMeshProvider = std::function<std::optional<ReportMesh>(const std::st
 struct RunView {
   nlohmann::json summary;     // summary.json
   nlohmann::json models;      // models.json (an array of model records)
-  nlohmann::json collection;  // collection.json, or null when the collection stage did not run
+  // collection.json's entry per pair as JSON text, by "<a>|<b>" (model ids); empty when the
+  // collection stage did not run. collection_pairs_of() makes it from a whole collection.json.
+  std::map<std::string, std::string> collection_pairs;
   // skeletons/<id>.json per model id (models that have pair pages need theirs).
   std::map<std::string, nlohmann::json> skeletons;
   // The 3D view's data per model id (skeletons/<id>.display.json): the display proxy and the
@@ -45,11 +47,15 @@ struct RunView {
     ReportMesh mesh;
     nlohmann::json landmarks = nlohmann::json::array();
   };
+
   std::map<std::string, Display> displays;
   // Pair files ("pairs/<A>__<B>.json"), and how to read one (it may throw; the error names it).
   std::vector<std::string> pair_files;
   std::function<nlohmann::json(const std::string& pair_file)> load_pair;
 };
+
+// collection.json's "pairs" as RunView::collection_pairs wants them (null or no "pairs": empty).
+[[nodiscard]] std::map<std::string, std::string> collection_pairs_of(const nlohmann::json& collection);
 
 // The 3D view's data of one model from its skeletons/<id>.display.json content ({"vertices":
 // [x, y, z, ...], "triangles": [i, j, k, ...], "landmarks": [...]}); throws std::runtime_error

@@ -22,7 +22,12 @@ struct CollectionStageResult {
   // Scored pairs (a, b): each returned pair's confidence (support over the most a pair can get:
   // direct_weight + one per third model) and verdict.
   std::map<std::pair<std::string, std::string>, std::vector<eval::RatedVerdict>> rated;
-  nlohmann::json file;  // collection.json: every pair's consistent answer with verdicts
+  // collection.json's bytes: every pair's consistent answer with verdicts, the text
+  // nlohmann::json::dump(1) gives, built pair by pair so that no tree of the whole file is held
+  // (at 300 models the tree took ~0.6 GB for a 77 MB file).
+  std::string text;
+  // Each pair's entry of "pairs" as compact JSON, by "a|b": what the report shows per pair.
+  std::map<std::string, std::string> entries;
   int pairs = 0;
   int pairs_changed = 0;  // pairs whose answer differs from electors voting's
   double seconds = 0.0;
