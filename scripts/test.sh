@@ -12,9 +12,11 @@ build_dir=${BUILD_DIR:-$root/build-test}
 (cd "$build_dir" && ctest --output-on-failure --timeout 1200 -j "${JOBS:-2}" \
   --label-exclude '^(browser|slurm)$')
 
-# The benchmark regression checker's and the robustness benchmark's own tests (standard-library
-# Python; the latter drives build_dir's evbatch_mesh_variant on meshes it writes itself).
+# The benchmark regression checker's, the scale benchmark's (with a stand-in evbatch) and the
+# robustness benchmark's own tests (standard-library Python; the last drives build_dir's
+# evbatch_mesh_variant on meshes it writes itself).
 python3 "$root/scripts/tests/test_bench_compare.py"
+python3 "$root/scripts/tests/test_scale_bench.py"
 EVBATCH_MESH_VARIANT="$build_dir/core/mesh/evbatch_mesh_variant" \
   python3 "$root/scripts/tests/test_robustness.py"
 

@@ -25,6 +25,16 @@ MirrorFlipResult resolve_mirror_flips(const FeatureGraph& P, const FeatureGraph&
     throw std::invalid_argument("mirror_flips: the vote table must be |P| x |Q|");
   }
   options.validate();
+  for (const FeatureGraph* g : {&P, &Q}) {
+    if (!g->chirality.empty() && static_cast<int>(g->chirality.size()) != g->size()) {
+      throw std::invalid_argument("mirror_flips: chirality size does not match the feature count");
+    }
+  }
+  for (const MatchedPair& m : pairs) {
+    if (m.p < 0 || m.p >= P.size() || m.q < 0 || m.q >= Q.size()) {
+      throw std::invalid_argument("mirror_flips: a pair's feature index is out of range");
+    }
+  }
   MirrorFlipResult result;
   result.pairs = pairs;
   if (!options.enabled || P.chirality.empty() || Q.chirality.empty()) return result;

@@ -108,6 +108,13 @@ TEST(ResolveMirrorFlips, InvalidInputThrows) {
   const Named a = person(), b = person();
   const std::vector<MatchedPair> pairs = by_name(a, b, kFeetSwapped);
   EXPECT_THROW((void)resolve_mirror_flips(a.graph, b.graph, pairs, {1, 2, 3}), std::invalid_argument);
+  const std::vector<std::int64_t> votes = votes_everywhere(a, b);
+  std::vector<MatchedPair> out_of_range = pairs;
+  out_of_range[0].q = b.graph.size();
+  EXPECT_THROW((void)resolve_mirror_flips(a.graph, b.graph, out_of_range, votes), std::invalid_argument);
+  FeatureGraph short_chirality = a.graph;
+  short_chirality.chirality.pop_back();
+  EXPECT_THROW((void)resolve_mirror_flips(short_chirality, b.graph, pairs, votes), std::invalid_argument);
   for (const double bad : {-0.1, 1.1}) {
     MirrorFlipOptions o;
     o.min_chirality = bad;
