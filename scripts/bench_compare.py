@@ -30,6 +30,10 @@ Subcommands:
                (summary.json timings_seconds.extraction_per_model); with a robustness.json (from
                scripts/robustness), "quality/robustness/<variant>/precision|recall|coverage".
                Quality figures compare by absolute difference ("compare": "absolute").
+  scale-figures --scale FILE --out FILE
+               A scale.json of scripts/scale-bench -> "scale/<models>/<cold|warm>/" figures
+               wall_seconds, cpu_seconds, peak_rss_mb, output_mb (lower is better) and
+               pairs_per_second (pairs / wall, higher is better).
   compare      --baseline FILE --current FILE [--margin 0.10] [--quality-margin 0.01]
                Prints each common figure's ratio current/baseline; a figure is a regression when
                it got worse by more than the margin (lower-is-better: ratio > 1 + margin;
@@ -316,6 +320,29 @@ def escape(text):
             .replace('"', "&quot;"))
 
 
+def scale_figures(record, source="<scale json>"):
+    """scripts/scale-bench's scale.json -> figures "scale/<models>/<run>/<what>"."""
+    try:
+        models, pairs, runs = int(record["models"]), int(record["pairs"]), record["runs"]
+    except (KeyError, TypeError, ValueError):
+        raise RecordError(f"{source}: not a scale-bench record (models, pairs, runs)") from None
+    figures = {}
+    for run, r in sorted(runs.items()):
+        try:
+            wall = float(r["wall_seconds"])
+            values = {"wall_seconds": (wall, "s", "lower"),
+                      "cpu_seconds": (float(r["cpu_seconds"]), "s", "lower"),
+                      "peak_rss_mb": (float(r["max_rss_mb"]), "MB", "lower"),
+                      "output_mb": (float(r["output_bytes"]) / 1e6, "MB", "lower"),
+                      "pairs_per_second": (pairs / wall, "pairs/s", "higher")}
+        except (KeyError, TypeError, ValueError, ZeroDivisionError):
+            raise RecordError(f"{source}: run {run!r} lacks a measured figure") from None
+        for what, (value, unit, better) in values.items():
+            figures[f"scale/{models}/{run}/{what}"] = summarise([value], unit, better,
+                                                                {"models": models, "pairs": pairs})
+    return figures
+
+
 def figure_svg(name, points):
     """points: [(label, value)] in record order -> one SVG line plot."""
     width, height, left, right, top, bottom = 540, 190, 60, 36, 22, 46
@@ -412,6 +439,9 @@ def main(argv=None):
     qual.add_argument("--summary", action="append", default=[], metavar="SET=FILE")
     qual.add_argument("--robustness")
     qual.add_argument("--out", required=True)
+    scale = sub.add_parser("scale-figures", help="figures of a scripts/scale-bench run")
+    scale.add_argument("--scale", required=True)
+    scale.add_argument("--out", required=True)
     hist = sub.add_parser("history", help="render every record of a folder as a trend page")
     hist.add_argument("--dir", required=True)
     args = parser.parse_args(argv)
@@ -461,6 +491,12 @@ def main(argv=None):
             with open(args.out, "w", encoding="utf-8") as f:
                 json.dump(figures, f, indent=1, sort_keys=True)
             print(f"bench_compare: {len(figures)} quality figures from {len(summaries)} runs")
+            return 0
+        if args.command == "scale-figures":
+            figures = scale_figures(load_json(args.scale), args.scale)
+            with open(args.out, "w", encoding="utf-8") as f:
+                json.dump(figures, f, indent=1, sort_keys=True)
+            print(f"bench_compare: {len(figures)} scale figures")
             return 0
         if args.command == "history":
             paths = sorted(os.path.join(args.dir, n) for n in os.listdir(args.dir)

@@ -155,6 +155,38 @@ class ZooFigures(unittest.TestCase):
             bench_compare.zoo_figures([{"label": "cold", "wall_seconds": 1.0, "summary": {}}])
 
 
+class ScaleFigures(unittest.TestCase):
+    RECORD = {"models": 100, "pairs": 4950, "runs": {
+        "cold": {"wall_seconds": 99.0, "cpu_seconds": 190.0, "max_rss_mb": 130.0,
+                 "output_bytes": 105_000_000},
+        "warm": {"wall_seconds": 9.9, "cpu_seconds": 15.0, "max_rss_mb": 120.0,
+                 "output_bytes": 105_000_000}}}
+
+    def test_figures_per_run_with_directions(self):
+        figures = bench_compare.scale_figures(self.RECORD)
+        self.assertAlmostEqual(figures["scale/100/warm/pairs_per_second"]["median"], 500.0)
+        self.assertEqual(figures["scale/100/warm/pairs_per_second"]["better"], "higher")
+        self.assertEqual(figures["scale/100/cold/peak_rss_mb"]["better"], "lower")
+        self.assertAlmostEqual(figures["scale/100/cold/output_mb"]["median"], 105.0)
+        self.assertEqual(figures["scale/100/cold/wall_seconds"]["counters"], {"models": 100, "pairs": 4950})
+        self.assertEqual(len(figures), 10)
+
+    def test_a_scaled_up_memory_is_a_regression(self):
+        base = bench_compare.make_record(bench_compare.scale_figures(self.RECORD), "a", False)
+        worse = copy.deepcopy(self.RECORD)
+        worse["runs"]["warm"]["max_rss_mb"] = 200.0
+        current = bench_compare.make_record(bench_compare.scale_figures(worse), "b", False)
+        rows = bench_compare.compare_records(base, current, margin=0.10)
+        flagged = [r["name"] for r in rows if r["status"] == "regression"]
+        self.assertEqual(flagged, ["scale/100/warm/peak_rss_mb"])
+
+    def test_rejects_other_json(self):
+        with self.assertRaises(bench_compare.RecordError):
+            bench_compare.scale_figures({"runs": {}})
+        with self.assertRaises(bench_compare.RecordError):
+            bench_compare.scale_figures({"models": 3, "pairs": 3, "runs": {"cold": {}}})
+
+
 class CommandLine(unittest.TestCase):
     """The exit status is what scripts/nightly-bench and CI act on."""
 
