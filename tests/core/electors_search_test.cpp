@@ -7,6 +7,7 @@
 
 #include "evbatch/core/match_shapes.h"
 #include "synthetic_skeleton.h"
+#include "test_graphs.h"
 
 namespace evbatch {
 namespace {
@@ -175,21 +176,20 @@ TEST(ElectorsSearch, DepthFirstEqualsBreadthFirstOnManyConfigurations) {
 TEST(ElectorsSearch, MirrorVetoSilencesMirrorImageElectors) {
   std::vector<std::string> node_names;
   const SkeletonGraph person = testing::make_person({}, &node_names);
-  const FeatureGraph a = build_feature_graph(person).graph;
-  const FeatureGraph b = build_feature_graph(testing::transformed(
-      person, Eigen::AngleAxisd(2.5, Eigen::Vector3d::UnitZ()).toRotationMatrix(), 1.2,
-      Eigen::Vector3d(0, 1, 0))).graph;
-  auto feature = [&](const FeatureGraph& g, const std::string& name) {
-    for (int f = 0; f < g.size(); ++f) {
-      if (node_names[g.skeletal_index[f]] == name) return f;
-    }
-    ADD_FAILURE() << "no feature " << name;
-    return 0;
-  };
+  const testing::NamedFeatureGraph named_a = testing::named_feature_graph(person, node_names);
+  const testing::NamedFeatureGraph named_b = testing::named_feature_graph(
+      testing::transformed(person, Eigen::AngleAxisd(2.5, Eigen::Vector3d::UnitZ()).toRotationMatrix(),
+                           1.2, Eigen::Vector3d(0, 1, 0)),
+      node_names);
+  const FeatureGraph& a = named_a.graph;
+  const FeatureGraph& b = named_b.graph;
+  ASSERT_LT(named_a.index("left_foot"), a.size());
+  ASSERT_LT(named_b.index("right_foot"), b.size());
+  ASSERT_LT(named_b.index("left_foot"), b.size());
   const std::size_t mirrored_feet =
-      static_cast<std::size_t>(feature(a, "left_foot")) * b.size() + feature(b, "right_foot");
+      static_cast<std::size_t>(named_a.index("left_foot")) * b.size() + named_b.index("right_foot");
   const std::size_t true_feet =
-      static_cast<std::size_t>(feature(a, "left_foot")) * b.size() + feature(b, "left_foot");
+      static_cast<std::size_t>(named_a.index("left_foot")) * b.size() + named_b.index("left_foot");
   ElectorsSearchOptions off;
   off.mirror_veto = -1.0;
   const ElectorsSearchResult unvetoed = search_electors(a, b, off);

@@ -52,9 +52,9 @@ std::string number(double value) {
   return out.str();
 }
 
-std::string to_off(const Polygons& mesh, bool comments) {
-  std::string out = comments ? "OFF\n# a comment\n\n" : "OFF\n";
-  out += std::to_string(mesh.vertices.size()) + " " + std::to_string(mesh.faces.size()) + " 0\n";
+// The body OFF and ASCII PLY share: one "x y z" line per vertex, one "n i j k" line per face.
+std::string vertex_and_face_lines(const Polygons& mesh) {
+  std::string out;
   for (const auto& p : mesh.vertices) {
     out += number(p[0]) + " " + number(p[1]) + " " + number(p[2]) + "\n";
   }
@@ -64,6 +64,12 @@ std::string to_off(const Polygons& mesh, bool comments) {
     out += "\n";
   }
   return out;
+}
+
+std::string to_off(const Polygons& mesh, bool comments) {
+  std::string out = comments ? "OFF\n# a comment\n\n" : "OFF\n";
+  out += std::to_string(mesh.vertices.size()) + " " + std::to_string(mesh.faces.size()) + " 0\n";
+  return out + vertex_and_face_lines(mesh);
 }
 
 std::string to_obj(const Polygons& mesh, bool with_normals) {
@@ -86,15 +92,7 @@ std::string to_ply_ascii(const Polygons& mesh) {
                     "\nproperty float x\nproperty float y\nproperty float z\nelement face " +
                     std::to_string(mesh.faces.size()) +
                     "\nproperty list uchar int vertex_indices\nend_header\n";
-  for (const auto& p : mesh.vertices) {
-    out += number(p[0]) + " " + number(p[1]) + " " + number(p[2]) + "\n";
-  }
-  for (const auto& f : mesh.faces) {
-    out += std::to_string(f.size());
-    for (int v : f) out += " " + std::to_string(v);
-    out += "\n";
-  }
-  return out;
+  return out + vertex_and_face_lines(mesh);
 }
 
 template <class T>
