@@ -65,7 +65,7 @@ void set_search_counters(benchmark::State& state, const ElectorsSearchResult& se
   for (const LevelStatistics& level : search.levels) {
     candidates += level.candidates;
     if (level.level >= ElectorsSearchOptions{}.t4_from_level) {
-      t4_tests += level.rejected_t4 + level.tree_nodes;
+      t4_tests += level.rejected_by(PruningTest::kT4) + level.tree_nodes;
     }
   }
   state.counters["candidates"] = static_cast<double>(candidates);

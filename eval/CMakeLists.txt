@@ -29,6 +29,8 @@ add_custom_command(
 add_library(evbatch_eval STATIC
   ${CMAKE_CURRENT_BINARY_DIR}/report_assets.cpp
   src/json_parse.cpp
+  src/method.cpp
+  src/run_files.cpp
   src/landmarks.cpp
   src/label_feature_nodes.cpp
   src/score_pair.cpp
@@ -39,6 +41,7 @@ add_library(evbatch_eval STATIC
   src/report_pair_page.cpp
   src/report_svg.cpp
   src/tagging.cpp
+  src/tag_leave_one_out.cpp
 )
 add_library(evbatch::eval ALIAS evbatch_eval)
 target_include_directories(evbatch_eval PUBLIC

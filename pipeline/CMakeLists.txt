@@ -7,16 +7,23 @@ add_library(evbatch_pipeline STATIC
   src/options_json.cpp
   src/config.cpp
   src/file_util.cpp
+  src/run_files.cpp
   src/output_dir.cpp
   src/extract_worker.cpp
   src/model_stage.cpp
   src/pair_stage.cpp
   src/collection_stage.cpp
   src/batch_run.cpp
-  src/tag_command.cpp
   src/shard_plan.cpp
   src/merge_shards.cpp
-  src/commands.cpp)
+  src/commands.cpp
+  src/commands/command_common.cpp
+  src/commands/batch.cpp
+  src/commands/merge.cpp
+  src/commands/skeleton.cpp
+  src/commands/match.cpp
+  src/commands/tag.cpp
+  src/commands/compatible.cpp)
 add_library(evbatch::pipeline ALIAS evbatch_pipeline)
 target_include_directories(evbatch_pipeline PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(evbatch_pipeline

@@ -350,9 +350,9 @@ class DepthFirstSearch {
         bits &= topology_ok[w];
         const std::int64_t after_t3 = std::popcount(bits);
         stats.candidates += all;
-        stats.rejected_t1 += all - after_t1;
-        stats.rejected_t2 += after_t1 - after_t2;
-        stats.rejected_t3 += after_t2 - after_t3;
+        stats.rejected_by(PruningTest::kT1) += all - after_t1;
+        stats.rejected_by(PruningTest::kT2) += after_t1 - after_t2;
+        stats.rejected_by(PruningTest::kT3) += after_t2 - after_t3;
       } else {
         bits &= t1[w] & topology_ok[w];
         if (use_t2) bits &= path_ok[w];
@@ -421,7 +421,7 @@ class DepthFirstSearch {
         if (*verdict == RotationVerdict::kPass) continue;
         kept &= ~(b & -b);
         if (stats != nullptr) {
-          ++stats->rejected_t4;
+          ++stats->rejected_by(PruningTest::kT4);
           if (*verdict == RotationVerdict::kDegenerate) ++stats->t4_degenerate;
         }
       }
@@ -510,6 +510,16 @@ void validate_search_options(const ElectorsSearchOptions& options) {
     throw std::invalid_argument("epsilon_c and epsilon_rd must be non-negative");
   }
   if (!std::isfinite(options.mirror_veto)) throw std::invalid_argument("mirror_veto must be finite");
+}
+
+LevelStatistics& LevelStatistics::operator+=(const LevelStatistics& other) {
+  candidates += other.candidates;
+  for (int t = 0; t < kPruningTestCount; ++t) rejected[t] += other.rejected[t];
+  t4_degenerate += other.t4_degenerate;
+  tree_nodes += other.tree_nodes;
+  pairs_in_sets += other.pairs_in_sets;
+  correct_pairs += other.correct_pairs;
+  return *this;
 }
 
 ElectorsSearchResult search_electors(const FeatureGraph& P, const FeatureGraph& Q,

@@ -86,7 +86,7 @@ ElectorsSearchResult search_electors_breadth_first(const FeatureGraph& P, const 
         if (shares_node) continue;
         ++stats.candidates;
         if (options.enable_t1 && !passes_centricity_test(P, Q, candidate, options.epsilon_c)) {
-          ++stats.rejected_t1;
+          ++stats.rejected_by(PruningTest::kT1);
           continue;
         }
         if (options.enable_t2 && level >= options.t2_from_level) {
@@ -95,12 +95,12 @@ ElectorsSearchResult search_electors_breadth_first(const FeatureGraph& P, const 
             ok = ok && passes_path_test(P, Q, candidate, pair, options.epsilon_c, options.epsilon_path_radius);
           }
           if (!ok) {
-            ++stats.rejected_t2;
+            ++stats.rejected_by(PruningTest::kT2);
             continue;
           }
         }
         if (options.enable_t3 && !passes_topology_test(P, Q, node.set, candidate)) {
-          ++stats.rejected_t3;
+          ++stats.rejected_by(PruningTest::kT3);
           continue;
         }
         if (options.enable_t4 && level >= options.t4_from_level) {
@@ -114,7 +114,7 @@ ElectorsSearchResult search_electors_breadth_first(const FeatureGraph& P, const 
               moments, P.embedded.col(candidate.p), Q.embedded.col(candidate.q),
               options.epsilon_rd, options.t4_degenerate_tolerance);
           if (t4.verdict != RotationVerdict::kPass) {
-            ++stats.rejected_t4;
+            ++stats.rejected_by(PruningTest::kT4);
             if (t4.verdict == RotationVerdict::kDegenerate) ++stats.t4_degenerate;
             continue;
           }

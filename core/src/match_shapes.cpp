@@ -44,15 +44,7 @@ ElectorsSearchResult search_pair(const FeatureGraph& P, const FeatureGraph& Q,
       LevelStatistics& s = result.levels[k];
       const LevelStatistics& r = reverse.levels[k];
       s.level = static_cast<int>(k + 1);
-      s.candidates += r.candidates;
-      s.rejected_t1 += r.rejected_t1;
-      s.rejected_t2 += r.rejected_t2;
-      s.rejected_t3 += r.rejected_t3;
-      s.rejected_t4 += r.rejected_t4;
-      s.t4_degenerate += r.t4_degenerate;
-      s.tree_nodes += r.tree_nodes;
-      s.pairs_in_sets += r.pairs_in_sets;
-      s.correct_pairs += r.correct_pairs;
+      s += r;
     }
   }
   return result;

@@ -27,10 +27,12 @@ RunView::Display display_from_json(const json& display, const std::string& sourc
   return out;
 }
 
-std::map<std::string, std::string> collection_pairs_of(const json& collection) {
-  std::map<std::string, std::string> out;
-  if (!collection.is_object() || !collection.contains("pairs")) return out;
-  for (const json& p : collection.at("pairs")) out[text_or(p, "a") + "|" + text_or(p, "b")] = p.dump();
+std::map<std::string, CollectionEntry> collection_pairs_of(CollectionFile collection) {
+  std::map<std::string, CollectionEntry> out;
+  for (CollectionEntry& e : collection.pairs) {
+    const std::string key = e.a + "|" + e.b;
+    out[key] = std::move(e);
+  }
   return out;
 }
 
@@ -45,30 +47,27 @@ ReportResult render_report(const RunView& view, const ReportMeshProvider& mesh_f
   }
   ReportResult result;
   const fs::path models_path = "models.json";
-  const json& summary = view.summary;
-  const json& models_json = view.models;
-  if (!models_json.is_array())
-    throw std::runtime_error(models_path.string() + ": expected an array of models");
+  const Summary& summary = view.summary;
   // The collection stage's answer per pair ("a|b"), shown as the method collection_consistency.
-  const std::map<std::string, std::string>& collection_of = view.collection_pairs;
-  const std::string final_method = text_or(summary, "method", "electors_voting");
+  const std::map<std::string, CollectionEntry>& collection_of = view.collection_pairs;
+  const std::string final_method = name(summary.method);
 
   // Models, in display order: grouped by class (first appearance), run order within a class.
   std::vector<Model> models;
   std::map<std::string, int> model_index;
-  for (const json& m : models_json) {
+  for (const ModelRecord& m : view.models) {
     Model model;
-    model.id = member(m, "id", models_path).get<std::string>();
-    model.model_class = text_or(m, "class");
-    model.mesh = text_or(m, "mesh");
-    model.ok = m.value("ok", false);
-    model.stage = text_or(m, "stage");
-    model.reason = text_or(m, "reason");
-    model.features = integer_or(m, "features", -1);
-    model.junctions = integer_or(m, "junctions", -1);
-    model.labelled = integer_or(m, "labelled_features", -1);
-    model.raw_nodes = integer_or(m, "raw_skeleton_nodes", -1);
-    model.ground_truth = m.value("ground_truth", false);
+    model.id = m.id;
+    model.model_class = m.model_class;
+    model.mesh = m.mesh;
+    model.ok = m.ok;
+    model.stage = m.stage;
+    model.reason = m.reason;
+    model.features = m.ok ? m.features : -1;
+    model.junctions = m.ok ? m.junctions : -1;
+    model.labelled = m.ok ? m.labelled_features : -1;
+    model.raw_nodes = m.ok ? m.raw_skeleton_nodes : -1;
+    model.ground_truth = m.ok && m.ground_truth;
     if (model_index.count(model.id))
       throw std::runtime_error(models_path.string() + ": duplicate model id " + model.id);
     model_index[model.id] = static_cast<int>(models.size());
@@ -176,10 +175,9 @@ ReportResult render_report(const RunView& view, const ReportMeshProvider& mesh_f
     for (auto& [path, bytes] : display_assets) writer.write(path, std::move(bytes));
   }
   int elector_min_level = 4;  // the paper's L* >= 4 when the summary does not record it
-  if (summary.contains("options") && summary["options"].contains("matching") &&
-      summary["options"]["matching"].contains("search")) {
+  if (summary.options.contains("matching") && summary.options["matching"].contains("search")) {
     elector_min_level = static_cast<int>(
-        integer_or(summary["options"]["matching"]["search"], "elector_min_level", 4));
+        integer_or(summary.options["matching"]["search"], "elector_min_level", 4));
   }
 
   std::vector<std::size_t> valid_pairs;
@@ -189,27 +187,20 @@ ReportResult render_report(const RunView& view, const ReportMeshProvider& mesh_f
   for (std::size_t v = 0; v < valid_pairs.size(); ++v) {
     const std::size_t k = valid_pairs[v];
     const fs::path& path = pair_files[k];
-    json pair = view.load_pair(path.string());
-    {
-      const auto found = collection_of.find(text_or(member(pair, "a", path), "id") + "|" +
-                                            text_or(member(pair, "b", path), "id"));
-      if (found != collection_of.end()) {
-        const json entry = json::parse(found->second);
-        pair["methods"][kCollectionMethodName] = {{"counts", entry.value("counts", json())},
-                                                  {"pairs", entry.value("pairs", json::array())}};
-        if (pair["methods"][kCollectionMethodName]["counts"].is_null()) {
-          pair["methods"][kCollectionMethodName].erase("counts");
-        }
-      }
-    }
+    const PairFile pair = view.load_pair(path.string());
+    const auto found = collection_of.find(pair.a.id + "|" + pair.b.id);
+    const CollectionEntry* collection = found != collection_of.end() ? &found->second : nullptr;
     const auto [ia, ib] = pair_models[k];
     Cell cell;
     cell.stem = path.stem().string();
-    cell.scored = pair.value("scored", false);
-    cell.truncated = pair.value("truncated", false);
-    cell.electors = integer_or(pair, "electors");
-    for (const auto& [name, method] : member(pair, "methods", path).items()) {
-      if (method.contains("counts")) cell.methods[name] = counts_of(method.at("counts"));
+    cell.scored = pair.scored;
+    cell.truncated = pair.truncated;
+    cell.electors = pair.electors;
+    for (const auto& [method, result] : pair.methods) {
+      if (result.counts) cell.methods[name(method)] = counts_of(*result.counts);
+    }
+    if (collection != nullptr && collection->counts) {
+      cell.methods[name(Method::kCollectionConsistency)] = counts_of(*collection->counts);
     }
     if (options.write_pair_pages && models[ia].drawable && models[ib].drawable) {
       PairNav nav;
@@ -218,8 +209,8 @@ ReportResult render_report(const RunView& view, const ReportMeshProvider& mesh_f
       if (v + 1 < valid_pairs.size())
         nav.next = url_escape(pair_files[valid_pairs[v + 1]].stem().string()) + ".html";
       writer.write("pairs/" + cell.stem + ".html",
-                   pair_page(pair, models[ia], models[ib], nav, elector_min_level, final_method,
-                             options, path));
+                   pair_page(pair, collection, models[ia], models[ib], nav, elector_min_level,
+                             final_method, options));
       cell.has_page = true;
       ++result.pair_pages;
     }
@@ -231,50 +222,41 @@ ReportResult render_report(const RunView& view, const ReportMeshProvider& mesh_f
       heat.cells.push_back(std::move(cell));
     }
   }
-  if (summary.contains("failed_pairs")) {
-    for (const json& f : summary.at("failed_pairs")) {
-      const auto ia = model_index.find(text_or(f, "a")), ib = model_index.find(text_or(f, "b"));
+  {
+    for (const Summary::FailedPair& f : summary.failed_pairs) {
+      const auto ia = model_index.find(f.a), ib = model_index.find(f.b);
       if (ia == model_index.end() || ib == model_index.end()) continue;
       const std::pair<int, int> key{std::min(position[ia->second], position[ib->second]),
                                     std::max(position[ia->second], position[ib->second])};
       if (heat.cell_of.count(key)) continue;
       Cell cell;
       cell.failed = true;
-      cell.reason = text_or(f, "reason");
+      cell.reason = f.reason;
       heat.cell_of[key] = static_cast<int>(heat.cells.size());
       heat.cells.push_back(std::move(cell));
     }
   }
 
   // Index page.
-  const std::string name = text_or(summary, "name", "evbatch run");
+  const std::string& name = summary.name;
   std::string index = page_head(name + " \xe2\x80\x94 evbatch report");
   index += "<h1>" + html_escape(name) +
            "</h1><p class=\"sub\">evbatch run report: electors voting for shape "
            "correspondence (Au et al., EG 2010)</p>";
   index +=
       "<div class=\"figs\">" +
-      figure(ratio_text(ratio_or_null(summary, "precision")) + " / " +
-                 ratio_text(ratio_or_null(summary, "recall")),
-             method_title(text_or(summary, "method", "electors_voting")) + " P / R") +
-      (summary.contains("coverage") && summary["coverage"].is_object()
-           ? figure(ratio_text(ratio_or_null(summary["coverage"], "share")),
-                    "landmark coverage (labelled / landmarks)")
-           : std::string()) +
-      (summary.contains("empty_pairs") && summary["empty_pairs"].is_array()
-           ? figure(std::to_string(summary["empty_pairs"].size()),
-                    "empty pairs (>= 4 shared landmarks)")
-           : std::string()) +
-      figure(std::to_string(integer_or(summary, "models")), "models") +
-      figure(std::to_string(summary.value("failed_models", json::array()).size()),
-             "failed models") +
-      figure(std::to_string(integer_or(summary, "pairs_matched")) + " / " +
-                 std::to_string(integer_or(summary, "pairs")),
+      figure(ratio_text(summary.counts.precision()) + " / " + ratio_text(summary.counts.recall()),
+             std::string(title(summary.method)) + " P / R") +
+      figure(ratio_text(summary.coverage.share()), "landmark coverage (labelled / landmarks)") +
+      figure(std::to_string(summary.empty_pairs.size()), "empty pairs (>= 4 shared landmarks)") +
+      figure(std::to_string(summary.models), "models") +
+      figure(std::to_string(summary.failed_models.size()), "failed models") +
+      figure(std::to_string(summary.pairs_matched) + " / " + std::to_string(summary.pairs),
              "pairs matched") +
-      figure(std::to_string(integer_or(summary, "scored_pairs")), "pairs scored") +
-      figure(std::to_string(summary.value("failed_pairs", json::array()).size()), "failed pairs") +
-      figure(std::to_string(integer_or(summary, "electors")), "electors (all pairs)") +
-      figure(std::to_string(integer_or(summary, "truncated_pairs")), "truncated searches") +
+      figure(std::to_string(summary.scored_pairs), "pairs scored") +
+      figure(std::to_string(summary.failed_pairs.size()), "failed pairs") +
+      figure(std::to_string(summary.electors), "electors (all pairs)") +
+      figure(std::to_string(summary.truncated_pairs), "truncated searches") +
       "</div>";
   // Timings, thread count, cache hits and resumed pairs differ between runs of the same inputs;
   // they stay in summary.json so that this report is byte-identical across runs.
@@ -283,10 +265,10 @@ ReportResult render_report(const RunView& view, const ReportMeshProvider& mesh_f
   index += "<h2>Methods</h2><table><tr><th class=\"l\">method</th><th>pairs</th>" +
            std::string(kCountsHeader) + "</tr>";
   std::set<std::string> method_names;
-  const json methods_summary = summary.value("methods", json::object());
-  for (const auto& [m, value] : methods_summary.items()) method_names.insert(m);
+  for (const auto& [m, value] : summary.methods) method_names.insert(m);
   for (const std::string& m : ordered_methods(method_names)) {
-    const Counts c = counts_of(methods_summary.at(m));
+    const MethodSummary& figures = summary.methods.at(m);
+    const Counts c = counts_of(figures.pooled.counts, figures.pooled.pairs);
     index += "<tr><td class=\"l\">" + html_escape(method_title(m)) + "</td><td>" +
              std::to_string(c.pairs) + "</td>" + counts_row_cells(c) + "</tr>";
   }
@@ -294,19 +276,18 @@ ReportResult render_report(const RunView& view, const ReportMeshProvider& mesh_f
       "</table><p class=\"legend\">precision = correct / judged (pairs whose both nodes carry a "
       "landmark "
       "label), recall = correct / ground-truth pairs, strict precision = correct / returned.</p>";
-  index += confidence_figure(methods_summary, ordered_methods(method_names));
+  index += confidence_figure(summary.methods, ordered_methods(method_names));
 
-  const json classes = summary.value("classes", json::object());
+  const auto& classes = summary.classes;
   if (!classes.empty()) {
     const std::vector<std::string> ms = ordered_methods(method_names);
     index += "<h2>Classes</h2><table><tr><th class=\"l\">classes</th><th>pairs</th>";
     for (const std::string& m : ms)
       index += "<th>" + html_escape(method_title(m)) + "<br>P / R</th>";
     index += "</tr>";
-    for (const auto& [key, per_method] : classes.items()) {
+    for (const auto& [key, per_method] : classes) {
       long long pairs = 0;
-      for (const auto& [m, value] : per_method.items())
-        pairs = std::max(pairs, integer_or(value, "pairs"));
+      for (const auto& [m, value] : per_method) pairs = std::max(pairs, static_cast<long long>(value.pairs));
       std::string label = key;
       const auto bar = label.find('|');
       if (bar != std::string::npos)
@@ -314,11 +295,12 @@ ReportResult render_report(const RunView& view, const ReportMeshProvider& mesh_f
       index += "<tr><td class=\"l\">" + html_escape(label) + "</td><td>" + std::to_string(pairs) +
                "</td>";
       for (const std::string& m : ms) {
-        if (!per_method.contains(m)) {
+        const auto found = per_method.find(m);
+        if (found == per_method.end()) {
           index += "<td>&ndash;</td>";
           continue;
         }
-        const Counts c = counts_of(per_method.at(m));
+        const Counts c = counts_of(found->second.counts, found->second.pairs);
         index += "<td>" + ratio_text(c.precision) + " / " + ratio_text(c.recall) + "</td>";
       }
       index += "</tr>";
@@ -326,8 +308,8 @@ ReportResult render_report(const RunView& view, const ReportMeshProvider& mesh_f
     index += "</table>";
   }
 
-  const json failed_models = summary.value("failed_models", json::array());
-  const json failed_pairs = summary.value("failed_pairs", json::array());
+  const std::vector<Summary::FailedModel>& failed_models = summary.failed_models;
+  const std::vector<Summary::FailedPair>& failed_pairs = summary.failed_pairs;
   if (!failed_models.empty() || !failed_pairs.empty()) {
     index += "<h2>Failures</h2>";
     if (!failed_models.empty()) {
@@ -335,11 +317,10 @@ ReportResult render_report(const RunView& view, const ReportMeshProvider& mesh_f
           "<table class=\"failed\"><tr><th class=\"l\">model</th><th class=\"l\">stage</th><th "
           "class=\"l\">reason"
           "</th></tr>";
-      for (const json& f : failed_models) {
-        index += "<tr><td class=\"l bad\">" + html_escape(text_or(f, "id")) +
-                 "</td><td class=\"l\">" + html_escape(text_or(f, "stage")) +
-                 "</td><td class=\"l\" style=\"white-space:normal\">" +
-                 html_escape(text_or(f, "reason")) + "</td></tr>";
+      for (const Summary::FailedModel& f : failed_models) {
+        index += "<tr><td class=\"l bad\">" + html_escape(f.id) + "</td><td class=\"l\">" +
+                 html_escape(f.stage) + "</td><td class=\"l\" style=\"white-space:normal\">" +
+                 html_escape(f.reason) + "</td></tr>";
       }
       index += "</table>";
     }
@@ -347,10 +328,9 @@ ReportResult render_report(const RunView& view, const ReportMeshProvider& mesh_f
       index +=
           "<h3>Failed pairs</h3><table><tr><th class=\"l\">pair</th><th "
           "class=\"l\">reason</th></tr>";
-      for (const json& f : failed_pairs) {
-        index += "<tr><td class=\"l\">" +
-                 html_escape(text_or(f, "a") + " \xc3\x97 " + text_or(f, "b")) +
-                 "</td><td class=\"l\">" + html_escape(text_or(f, "reason")) + "</td></tr>";
+      for (const Summary::FailedPair& f : failed_pairs) {
+        index += "<tr><td class=\"l\">" + html_escape(f.a + " \xc3\x97 " + f.b) +
+                 "</td><td class=\"l\">" + html_escape(f.reason) + "</td></tr>";
       }
       index += "</table>";
     }

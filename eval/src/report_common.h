@@ -14,15 +14,14 @@
 #include <string>
 #include <vector>
 
+#include "evbatch/eval/method.h"
 #include "evbatch/eval/render_report.h"
+#include "evbatch/eval/run_files.h"
 #include "report_svg.h"
 
 namespace evbatch::eval::report_detail {
 namespace fs = std::filesystem;
 using nlohmann::json;
-
-// The collection stage's method name in the run's files.
-inline constexpr const char* kCollectionMethodName = "collection_consistency";
 
 // ---------------------------------------------------------------------------------------------
 // Inputs
@@ -69,6 +68,20 @@ inline Counts counts_of(const json& j) {
   c.precision = ratio_or_null(j, "precision");
   c.recall = ratio_or_null(j, "recall");
   c.strict_precision = ratio_or_null(j, "strict_precision");
+  return c;
+}
+
+// The counts of a method, pooled over `pairs` model pairs (-1: one pair).
+inline Counts counts_of(const MatchCounts& m, long long pairs = -1) {
+  Counts c;
+  c.correct = m.correct;
+  c.judged = m.judged;
+  c.returned = m.returned;
+  c.ground_truth = m.ground_truth;
+  c.pairs = pairs;
+  c.precision = m.precision();
+  c.recall = m.recall();
+  c.strict_precision = m.strict_precision();
   return c;
 }
 
@@ -165,18 +178,11 @@ inline std::string figure(const std::string& value, const std::string& caption) 
   return "<div class=\"fig\"><b>" + value + "</b><span>" + caption + "</span></div>";
 }
 
-inline std::string method_title(const std::string& method) {
-  if (method == "electors_voting") return "electors voting";
-  if (method == "best_elector") return "best elector";
-  if (method == "assignment") return "assignment";
-  std::string text = method;
-  std::replace(text.begin(), text.end(), '_', ' ');
-  return text;
-}
 
 // Precision against recall as the confidence threshold rises (summary.methods[m].confidence_curve),
 // one line per method that rates its pairs; points carry their threshold in a tooltip.
-inline std::string confidence_figure(const json& methods, const std::vector<std::string>& order) {
+inline std::string confidence_figure(const std::map<std::string, MethodSummary>& methods,
+                                     const std::vector<std::string>& order) {
   static const char* const kColours[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd"};
   const int width = 360, height = 260, left = 44, bottom = 36, top = 10, right = 12;
   const auto x_of = [&](double recall) { return left + recall * (width - left - right); };
@@ -184,17 +190,17 @@ inline std::string confidence_figure(const json& methods, const std::vector<std:
   std::string lines, legend;
   int drawn = 0;
   for (const std::string& m : order) {
-    if (!methods.contains(m) || !methods[m].contains("confidence_curve")) continue;
+    const auto found = methods.find(m);
+    if (found == methods.end() || found->second.confidence_curve.empty()) continue;
     const char* colour = kColours[drawn % 4];
     std::string points, dots;
-    for (const json& p : methods[m]["confidence_curve"]) {
-      if (!p["precision"].is_number() || !p["recall"].is_number()) continue;
-      const double x = x_of(p["recall"].get<double>()), y = y_of(p["precision"].get<double>());
+    for (const MethodSummary::CurvePoint& p : found->second.confidence_curve) {
+      if (!p.precision || !p.recall) continue;
+      const double x = x_of(*p.recall), y = y_of(*p.precision);
       points += fixed(x, 1) + "," + fixed(y, 1) + " ";
       dots += "<circle cx=\"" + fixed(x, 1) + "\" cy=\"" + fixed(y, 1) + "\" r=\"3\" fill=\"" + colour +
               "\"><title>" + html_escape(method_title(m)) + ": confidence >= " +
-              fixed(p["threshold"].get<double>(), 2) + ", " +
-              std::to_string(p["kept"].get<long long>()) + " pairs</title></circle>";
+              fixed(p.threshold, 2) + ", " + std::to_string(p.kept) + " pairs</title></circle>";
     }
     if (points.empty()) continue;
     lines += "<polyline fill=\"none\" stroke=\"" + std::string(colour) + "\" stroke-width=\"1.5\" points=\"" +
@@ -232,9 +238,10 @@ inline std::string confidence_figure(const json& methods, const std::vector<std:
 // Methods in a fixed, meaningful order: electors voting first, then the others by name.
 inline std::vector<std::string> ordered_methods(const std::set<std::string>& names) {
   std::vector<std::string> out;
-  if (names.count("electors_voting")) out.push_back("electors_voting");
+  const std::string first = name(Method::kElectorsVoting);
+  if (names.count(first)) out.push_back(first);
   for (const std::string& n : names) {
-    if (n != "electors_voting") out.push_back(n);
+    if (n != first) out.push_back(n);
   }
   return out;
 }

@@ -46,11 +46,11 @@ struct Feature {
   Eigen::Vector3d position;
 };
 
-std::vector<Feature> features_of(const json& side, const fs::path& source) {
+std::vector<Feature> features_of(const PairSide& side) {
   std::vector<Feature> out;
-  for (const json& f : member(side, "features", source)) {
-    out.push_back(
-        {text_or(f, "kind"), text_or(f, "label"), vector3(member(f, "position", source), source)});
+  for (const PairFeature& f : side.features) {
+    out.push_back({feature_kind_name(f.kind), f.label,
+                   Eigen::Vector3d(f.position[0], f.position[1], f.position[2])});
   }
   return out;
 }
@@ -68,14 +68,29 @@ struct MatchedPair {
   std::optional<double> confidence;  // when the method rates its pairs
 };
 
-std::vector<MatchedPair> matched_pairs(const json& method) {
-  std::vector<MatchedPair> out;
-  if (!method.contains("pairs")) return out;
-  for (const json& m : method.at("pairs")) {
-    out.push_back({static_cast<int>(integer_or(m, "p", -1)),
-                   static_cast<int>(integer_or(m, "q", -1)), integer_or(m, "votes"),
-                   text_or(m, "verdict", "not_judged"), integer_or(m, "support", -1),
-                   ratio_or_null(m, "confidence")});
+// One method's answer as a page shows it.
+struct PageMethod {
+  std::vector<MatchedPair> pairs;
+  std::optional<MatchCounts> counts;
+};
+using PageMethods = std::map<std::string, PageMethod>;  // by method name
+
+// The pair file's methods, and the collection stage's answer for the pair when there is one.
+PageMethods page_methods_of(const PairFile& pair, const CollectionEntry* collection) {
+  PageMethods out;
+  for (const auto& [method, result] : pair.methods) {
+    PageMethod& page = out[name(method)];
+    page.counts = result.counts;
+    for (const PairMatch& m : result.pairs) {
+      page.pairs.push_back({m.p, m.q, m.votes, verdict_name(m.verdict), -1, m.confidence});
+    }
+  }
+  if (collection != nullptr) {
+    PageMethod& page = out[name(Method::kCollectionConsistency)];
+    page.counts = collection->counts;
+    for (const CollectionMatch& m : collection->pairs) {
+      page.pairs.push_back({m.p, m.q, 0, verdict_name(m.verdict), m.support, m.confidence});
+    }
   }
   return out;
 }
@@ -176,12 +191,11 @@ std::string draw_overlay(int method_index, const std::vector<MatchedPair>& pairs
   return "<g class=\"ov ov" + std::to_string(method_index) + "\">" + lines + marks + "</g>";
 }
 
-std::string correspondence_figure(const json& pair, const Model& a, const Model& b,
+std::string correspondence_figure(const PageMethods& answers, const Model& a, const Model& b,
                                   const std::vector<Feature>& fa, const std::vector<Feature>& fb,
-                                  const std::vector<std::string>& methods, const fs::path& source) {
-  const json& method_json = member(pair, "methods", source);
+                                  const std::vector<std::string>& methods) {
   std::vector<std::vector<MatchedPair>> per_method;
-  for (const std::string& m : methods) per_method.push_back(matched_pairs(method_json.at(m)));
+  for (const std::string& m : methods) per_method.push_back(answers.at(m).pairs);
   std::vector<MatchedPair> orientation;
   for (const auto& pairs : per_method) {
     if (pairs.size() >= 2) {
@@ -232,17 +246,17 @@ std::string correspondence_figure(const json& pair, const Model& a, const Model&
   return out;
 }
 
-std::string vote_matrix(const json& pair, const std::vector<Feature>& fa,
+std::string vote_matrix(const PairFile& pair, const std::vector<Feature>& fa,
                         const std::vector<Feature>& fb, const std::vector<MatchedPair>& chosen,
-                        const ReportOptions& options, const fs::path& source) {
-  const json& votes = member(pair, "votes", source);
+                        const ReportOptions& options) {
+  const std::vector<std::vector<std::int64_t>>& votes = pair.votes;
   const int np = static_cast<int>(fa.size()), nq = static_cast<int>(fb.size());
   if (np == 0 || nq == 0) return "<p>No feature nodes.</p>";
   long long max_votes = 0;
   std::vector<long long> v(static_cast<std::size_t>(np) * nq, 0);
   for (int p = 0; p < np && p < static_cast<int>(votes.size()); ++p) {
     for (int q = 0; q < nq && q < static_cast<int>(votes[p].size()); ++q) {
-      v[static_cast<std::size_t>(p) * nq + q] = votes[p][q].get<long long>();
+      v[static_cast<std::size_t>(p) * nq + q] = votes[p][q];
       max_votes = std::max(max_votes, v[static_cast<std::size_t>(p) * nq + q]);
     }
   }
@@ -328,14 +342,14 @@ std::string vote_matrix(const json& pair, const std::vector<Feature>& fa,
   return out;
 }
 
-std::string level_chart(const json& levels, int elector_min_level) {
-  if (!levels.is_array() || levels.empty()) return "<p>No search levels recorded.</p>";
+std::string level_chart(const std::vector<LevelStatistics>& levels, int elector_min_level) {
+  if (levels.empty()) return "<p>No search levels recorded.</p>";
   const int bar = 38, gap = 10, left = 12, top = 22, plot = 170;
   const int width = left + static_cast<int>(levels.size()) * (bar + gap) + 20,
             height = top + plot + 52;
   double max_log = 0.0;
-  for (const json& l : levels)
-    max_log = std::max(max_log, std::log10(1.0 + static_cast<double>(integer_or(l, "tree_nodes"))));
+  for (const LevelStatistics& l : levels)
+    max_log = std::max(max_log, std::log10(1.0 + static_cast<double>(l.tree_nodes)));
   if (max_log <= 0.0) max_log = 1.0;
   std::string out =
       "<svg width=\"" + std::to_string(width) + "\" height=\"" + std::to_string(height) +
@@ -344,10 +358,10 @@ std::string level_chart(const json& levels, int elector_min_level) {
          "\" x2=\"" + std::to_string(width - 10) + "\" y2=\"" + std::to_string(top + plot) +
          "\" stroke=\"#888\"/>";
   int i = 0;
-  for (const json& l : levels) {
-    const long long nodes = integer_or(l, "tree_nodes"), in_sets = integer_or(l, "pairs_in_sets");
-    const long long correct = integer_or(l, "correct_pairs");
-    const int level = static_cast<int>(integer_or(l, "level"));
+  for (const LevelStatistics& l : levels) {
+    const long long nodes = l.tree_nodes, in_sets = l.pairs_in_sets;
+    const long long correct = l.correct_pairs;
+    const int level = l.level;
     const double h = plot * std::log10(1.0 + static_cast<double>(nodes)) / max_log;
     const double share =
         in_sets > 0 ? static_cast<double>(correct) / static_cast<double>(in_sets) : 0.0;
@@ -378,20 +392,20 @@ std::string level_chart(const json& levels, int elector_min_level) {
   return out;
 }
 
-std::string level_table(const json& levels) {
+std::string level_table(const std::vector<LevelStatistics>& levels) {
   std::string out =
       "<table><tr><th>level</th><th>candidates</th><th>T1</th><th>T2</th><th>T3</th><th>T4</th>"
       "<th title=\"T4 skipped as degenerate\">T4 degen.</th><th>sets</th><th>pairs in sets</th>"
       "<th>correct</th><th>correct %</th></tr>";
-  for (const json& l : levels) {
-    const long long in_sets = integer_or(l, "pairs_in_sets"),
-                    correct = integer_or(l, "correct_pairs");
-    out += "<tr><td>" + std::to_string(integer_or(l, "level")) + "</td>";
-    for (const char* key :
-         {"candidates", "rejected_t1", "rejected_t2", "rejected_t3", "rejected_t4", "t4_degenerate",
-          "tree_nodes", "pairs_in_sets", "correct_pairs"}) {
-      out += "<td>" + std::to_string(integer_or(l, key)) + "</td>";
+  for (const LevelStatistics& l : levels) {
+    const long long in_sets = l.pairs_in_sets, correct = l.correct_pairs;
+    out += "<tr><td>" + std::to_string(l.level) + "</td>";
+    std::vector<std::int64_t> cells = {l.candidates};
+    cells.insert(cells.end(), l.rejected.begin(), l.rejected.end());
+    for (const std::int64_t v : {l.t4_degenerate, l.tree_nodes, l.pairs_in_sets, l.correct_pairs}) {
+      cells.push_back(v);
     }
+    for (const std::int64_t v : cells) out += "<td>" + std::to_string(v) + "</td>";
     out +=
         "<td>" +
         (in_sets > 0 ? fixed(100.0 * static_cast<double>(correct) / static_cast<double>(in_sets), 1)
@@ -407,17 +421,17 @@ std::string verdict_cell(const std::string& verdict) {
   return "<td class=\"l nj\">not judged</td>";
 }
 
-std::string method_table(const std::string& method, const json& method_json,
+std::string method_table(const std::string& method, const PageMethod& answer,
                          const std::vector<Feature>& fa, const std::vector<Feature>& fb) {
   std::string out = "<div class=\"card\"><h3>" + html_escape(method_title(method)) + "</h3>";
-  if (method_json.contains("counts")) {
-    const Counts c = counts_of(method_json.at("counts"));
+  if (answer.counts) {
+    const Counts c = counts_of(*answer.counts);
     out += "<p class=\"legend\">precision <b>" + ratio_text(c.precision) + "</b>, recall <b>" +
            ratio_text(c.recall) + "</b> (" + std::to_string(c.correct) + " correct of " +
            std::to_string(c.judged) + " judged, " + std::to_string(c.returned) + " returned, " +
            std::to_string(c.ground_truth) + " in ground truth)</p>";
   }
-  const std::vector<MatchedPair> pairs = matched_pairs(method_json);
+  const std::vector<MatchedPair>& pairs = answer.pairs;
   if (pairs.empty()) return out + "<p class=\"nj\">no pairs returned</p></div>";
   const bool support = pairs.front().support >= 0;
   const bool rated = std::any_of(pairs.begin(), pairs.end(),
@@ -555,9 +569,7 @@ json model_3d(const Model& m, const std::vector<Feature>& features) {
 // The 3D view of a pair page: both display proxies, skeletons and the final answer's matches in
 // the 2D view's colours; "align" applies the similarity fitted to those matches.
 std::string view3d_section(const Model& a, const Model& b, const std::vector<Feature>& fa,
-                           const std::vector<Feature>& fb, const json& final_answer) {
-  const std::vector<MatchedPair> pairs =
-      final_answer.is_object() ? matched_pairs(final_answer) : std::vector<MatchedPair>{};
+                           const std::vector<Feature>& fb, const std::vector<MatchedPair>& pairs) {
   json matches = json::array();
   int k = 0;
   for (const MatchedPair& m : pairs) {
@@ -594,9 +606,9 @@ std::string view3d_scripts(const Model& a, const Model& b) {
 
 // The methods of a pair page in tab order: the final method first, then electors voting, then
 // the others by name.
-std::vector<std::string> page_methods(const json& methods_json, const std::string& final_method) {
+std::vector<std::string> page_methods(const PageMethods& answers, const std::string& final_method) {
   std::set<std::string> names;
-  for (const auto& [name, value] : methods_json.items()) names.insert(name);
+  for (const auto& [method, answer] : answers) names.insert(method);
   std::vector<std::string> out;
   if (names.count(final_method)) out.push_back(final_method);
   for (const std::string& m : ordered_methods(names)) {
@@ -607,14 +619,14 @@ std::vector<std::string> page_methods(const json& methods_json, const std::strin
 
 // Where the final answer differs from the pair's own electors-voting answer: which pairs it
 // added and dropped, each with its verdict.
-std::string changed_pairs(const std::string& final_method, const json& methods_json,
+std::string changed_pairs(const std::string& final_method, const PageMethods& answers,
                           const std::vector<Feature>& fa, const std::vector<Feature>& fb) {
-  if (final_method == "electors_voting" || !methods_json.contains(final_method) ||
-      !methods_json.contains("electors_voting")) {
+  const std::string own_method = name(Method::kElectorsVoting);
+  if (final_method == own_method || !answers.count(final_method) || !answers.count(own_method)) {
     return "";
   }
-  const std::vector<MatchedPair> final_pairs = matched_pairs(methods_json.at(final_method));
-  const std::vector<MatchedPair> own = matched_pairs(methods_json.at("electors_voting"));
+  const std::vector<MatchedPair>& final_pairs = answers.at(final_method).pairs;
+  const std::vector<MatchedPair>& own = answers.at(own_method).pairs;
   auto key_set = [](const std::vector<MatchedPair>& pairs) {
     std::set<std::pair<int, int>> keys;
     for (const MatchedPair& m : pairs) keys.insert({m.p, m.q});
@@ -657,13 +669,13 @@ std::string changed_pairs(const std::string& final_method, const json& methods_j
 
 }  // namespace
 
-std::string pair_page(const json& pair, const Model& a, const Model& b, const PairNav& nav,
-                      int elector_min_level, const std::string& final_method,
-                      const ReportOptions& options, const fs::path& source) {
-  const std::vector<Feature> fa = features_of(member(pair, "a", source), source);
-  const std::vector<Feature> fb = features_of(member(pair, "b", source), source);
-  const json& methods_json = member(pair, "methods", source);
-  const std::vector<std::string> methods = page_methods(methods_json, final_method);
+std::string pair_page(const PairFile& pair, const CollectionEntry* collection, const Model& a,
+                      const Model& b, const PairNav& nav, int elector_min_level,
+                      const std::string& final_method, const ReportOptions& options) {
+  const std::vector<Feature> fa = features_of(pair.a);
+  const std::vector<Feature> fb = features_of(pair.b);
+  const PageMethods answers = page_methods_of(pair, collection);
+  const std::vector<std::string> methods = page_methods(answers, final_method);
 
   std::string extra;
   for (std::size_t i = 0; i < methods.size(); ++i) {
@@ -682,40 +694,37 @@ std::string pair_page(const json& pair, const Model& a, const Model& b, const Pa
 
   out += "<div class=\"figs\">";
   for (const std::string& m : methods) {
-    const json& mj = methods_json.at(m);
-    if (mj.contains("counts")) {
-      const Counts c = counts_of(mj.at("counts"));
+    const PageMethod& answer = answers.at(m);
+    if (answer.counts) {
+      const Counts c = counts_of(*answer.counts);
       out += figure(ratio_text(c.precision) + " / " + ratio_text(c.recall),
                     html_escape(method_title(m)) + " P / R");
     }
   }
-  out += figure(std::to_string(integer_or(pair, "electors")), "electors");
-  out += figure(std::to_string(integer_or(pair, "tree_nodes")), "search tree nodes");
-  const bool truncated = pair.value("truncated", false);
-  out += figure(truncated ? "yes" : "no",
-                "search truncated" +
-                    (truncated ? ": " + html_escape(text_or(pair, "truncation_reason")) : ""));
-  if (!pair.value("scored", false)) out += figure("no", "scored (ground truth on both)");
+  out += figure(std::to_string(pair.electors), "electors");
+  out += figure(std::to_string(pair.tree_nodes), "search tree nodes");
+  out += figure(pair.truncated ? "yes" : "no",
+                "search truncated" + (pair.truncated ? ": " + html_escape(pair.truncation_reason) : ""));
+  if (!pair.scored) out += figure("no", "scored (ground truth on both)");
   out += "</div>";
 
   out += "<h2 id=\"view3d\">3D view</h2>" +
-         view3d_section(a, b, fa, fb, methods.empty() ? json() : methods_json.at(methods.front()));
-  out += "<h2>Correspondence</h2>" + correspondence_figure(pair, a, b, fa, fb, methods, source);
-  out += changed_pairs(final_method, methods_json, fa, fb);
+         view3d_section(a, b, fa, fb,
+                        methods.empty() ? std::vector<MatchedPair>{} : answers.at(methods.front()).pairs);
+  out += "<h2>Correspondence</h2>" + correspondence_figure(answers, a, b, fa, fb, methods);
+  out += changed_pairs(final_method, answers, fa, fb);
 
-  std::vector<MatchedPair> chosen;
-  if (methods_json.contains("electors_voting"))
-    chosen = matched_pairs(methods_json.at("electors_voting"));
-  out += "<h2>Vote matrix</h2><div class=\"scroll\">" +
-         vote_matrix(pair, fa, fb, chosen, options, source) + "</div>";
+  const auto own = answers.find(name(Method::kElectorsVoting));
+  const std::vector<MatchedPair> chosen = own != answers.end() ? own->second.pairs : std::vector<MatchedPair>{};
+  out += "<h2>Vote matrix</h2><div class=\"scroll\">" + vote_matrix(pair, fa, fb, chosen, options) +
+         "</div>";
 
-  const json& levels = member(pair, "levels", source);
   out += "<h2>Electors per level</h2><div class=\"row\"><div>" +
-         level_chart(levels, elector_min_level) + "</div><div>" + level_table(levels) +
+         level_chart(pair.levels, elector_min_level) + "</div><div>" + level_table(pair.levels) +
          "</div></div>";
 
   out += "<h2>Answers per method</h2><div class=\"row\">";
-  for (const std::string& m : methods) out += method_table(m, methods_json.at(m), fa, fb);
+  for (const std::string& m : methods) out += method_table(m, answers.at(m), fa, fb);
   out += "</div>";
   return out + view3d_scripts(a, b) + kPageTail;
 }

@@ -13,13 +13,12 @@ struct PairNav {
   std::string previous, next;  // href or empty
 };
 
-// The page of `pair` (a pair file, with the collection stage's answer added as a method when the
-// run has one) between models `a` and `b`; `final_method` opens the page. `source` names the pair
-// file in errors.
-[[nodiscard]] std::string pair_page(const json& pair, const Model& a, const Model& b,
-                                    const PairNav& nav, int elector_min_level,
-                                    const std::string& final_method, const ReportOptions& options,
-                                    const fs::path& source);
+// The page of `pair` between models `a` and `b`, with `collection` (the collection stage's answer
+// for the pair, or null) as one more method; `final_method` opens the page.
+[[nodiscard]] std::string pair_page(const PairFile& pair, const CollectionEntry* collection,
+                                    const Model& a, const Model& b, const PairNav& nav,
+                                    int elector_min_level, const std::string& final_method,
+                                    const ReportOptions& options);
 
 // assets/models/<id>.js for a model: its display proxy, skeleton and landmarks, shared by the 3D
 // views of all its pair pages.

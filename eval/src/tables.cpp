@@ -123,23 +123,23 @@ std::vector<Row> method_rows(const std::vector<ScoredPair>& pairs,
   return rows;
 }
 
-std::vector<Row> level_rows(const std::vector<LevelStats>& levels, const std::string& undefined) {
-  std::vector<LevelStats> sorted = levels;
+std::vector<Row> level_rows(const std::vector<LevelStatistics>& levels, const std::string& undefined) {
+  std::vector<LevelStatistics> sorted = levels;
   std::sort(sorted.begin(), sorted.end(),
-            [](const LevelStats& x, const LevelStats& y) { return x.level < y.level; });
+            [](const LevelStatistics& x, const LevelStatistics& y) { return x.level < y.level; });
   std::vector<Row> rows;
   for (std::size_t i = 0; i < sorted.size(); ++i) {
-    const LevelStats& s = sorted[i];
+    const LevelStatistics& s = sorted[i];
     if (i > 0 && sorted[i - 1].level == s.level) {
       throw std::invalid_argument("level_table: level " + std::to_string(s.level) +
                                   " is listed twice");
     }
     const std::optional<double> share =
         s.pairs_in_sets == 0 ? std::nullopt
-                             : std::optional<double>(static_cast<double>(s.correct_pairs_in_sets) /
+                             : std::optional<double>(static_cast<double>(s.correct_pairs) /
                                                      static_cast<double>(s.pairs_in_sets));
     rows.push_back({std::to_string(s.level), std::to_string(s.tree_nodes),
-                    std::to_string(s.pairs_in_sets), std::to_string(s.correct_pairs_in_sets),
+                    std::to_string(s.pairs_in_sets), std::to_string(s.correct_pairs),
                     format_ratio(share, undefined)});
   }
   return rows;
@@ -235,13 +235,13 @@ std::string class_table_csv(const std::vector<ScoredPair>& pairs,
                    class_rows(pairs, methods, ""));
 }
 
-std::string level_table_markdown(const std::vector<LevelStats>& levels) {
+std::string level_table_markdown(const std::vector<LevelStatistics>& levels) {
   return markdown_table(
       {"level", "tree nodes", "pairs in sets", "correct pairs in sets", "correct share"},
       level_rows(levels, "-"));
 }
 
-std::string level_table_csv(const std::vector<LevelStats>& levels) {
+std::string level_table_csv(const std::vector<LevelStatistics>& levels) {
   return csv_table(
       {"level", "tree_nodes", "pairs_in_sets", "correct_pairs_in_sets", "correct_share"},
       level_rows(levels, ""));

@@ -23,6 +23,7 @@
 #include "evbatch/pipeline/model_stage.h"
 #include "evbatch/pipeline/output_dir.h"
 #include "evbatch/pipeline/pair_stage.h"
+#include "evbatch/pipeline/run_files.h"
 #include "evbatch/pipeline/shard_plan.h"
 #include "evbatch/pipeline/skeleton_io.h"
 
@@ -120,52 +121,34 @@ class Progress {
   int models_done_ = 0, models_ = 0, pairs_done_ = 0, pairs_ = 0, last_logged_ = -1;
 };
 
-// A ratio that may be undefined: null in the JSON.
-json optional_json(const std::optional<double>& value) {
-  return value ? json(*value) : json(nullptr);
-}
-
-json counts_json(const eval::MatchCounts& c, long pairs) {
-  json out = pipeline::counts_json(c);
-  out["pairs"] = pairs;
-  return out;
-}
-
-json model_record(const PreparedModel& m) {
-  json record = {{"id", m.spec.id}, {"class", m.spec.model_class}, {"mesh", m.spec.mesh},
-                 {"ok", m.ok}};
+eval::ModelRecord model_record(const PreparedModel& m) {
+  eval::ModelRecord record;
+  record.id = m.spec.id;
+  record.model_class = m.spec.model_class;
+  record.mesh = m.spec.mesh;
+  record.ok = m.ok;
   if (!m.ok) {
-    record["stage"] = m.failed_stage;
-    record["reason"] = m.error;
+    record.stage = m.failed_stage;
+    record.reason = m.error;
     return record;
   }
-  json extraction = m.extraction;
-  extraction.erase("seconds");  // timings stay in summary.json and logs
-  record["extraction"] = extraction;
-  record["skeleton_cache_key"] = m.cache_key;
-  record["raw_skeleton_nodes"] = m.raw_skeleton.node_count();
+  record.extraction = m.extraction;
+  record.extraction.erase("seconds");  // timings stay in summary.json and logs
+  record.skeleton_cache_key = m.cache_key;
+  record.raw_skeleton_nodes = m.raw_skeleton.node_count();
   const SimplifySkeletonResult& s = m.simplified;
-  record["simplification"] = {{"junctions_before", s.junctions_before},
-                              {"terminals_before", s.terminals_before},
-                              {"junctions_after", s.junctions_after},
-                              {"terminals_after", s.terminals_after},
-                              {"branches_pruned", s.branches_pruned},
-                              {"junctions_merged", s.junctions_merged},
-                              {"clusters_collapsed", s.clusters_collapsed},
-                              {"components_before", s.components_before}};
-  record["features"] = m.features.size();
-  record["junctions"] = m.features.junction_count;
-  record["mds"] = {{"iterations", m.mds.iterations},
-                   {"converged", m.mds.converged},
-                   {"initial_stress", m.mds.initial_stress},
-                   {"final_stress", m.mds.final_stress}};
-  record["ground_truth"] = m.has_ground_truth;
-  int labelled = 0;
-  for (const std::string& l : m.labels) labelled += l.empty() ? 0 : 1;
-  record["labelled_features"] = labelled;
-  record["landmarks"] = m.landmark_count;
-  record["coverage"] =
-      m.landmark_count > 0 ? json(static_cast<double>(labelled) / m.landmark_count) : json(nullptr);
+  record.simplification = {s.junctions_before, s.terminals_before, s.junctions_after,
+                           s.terminals_after,  s.branches_pruned,  s.junctions_merged,
+                           s.clusters_collapsed, s.components_before};
+  record.features = m.features.size();
+  record.junctions = m.features.junction_count;
+  record.mds = {m.mds.iterations, m.mds.converged, m.mds.initial_stress, m.mds.final_stress};
+  record.ground_truth = m.has_ground_truth;
+  for (const std::string& l : m.labels) record.labelled_features += l.empty() ? 0 : 1;
+  record.landmarks = m.landmark_count;
+  if (m.landmark_count > 0) {
+    record.coverage = static_cast<double>(record.labelled_features) / m.landmark_count;
+  }
   return record;
 }
 
@@ -206,7 +189,7 @@ std::set<std::string> model_export_names(const std::vector<std::string>& ids) {
 // Adds what it wrote to `written`.
 void write_model_exports(const fs::path& out_dir, const std::vector<ModelOutputs>& models,
                          std::set<std::string>& written) {
-  json records = json::array();
+  std::vector<eval::ModelRecord> records;
   for (const ModelOutputs& m : models) {
     records.push_back(m.record);
     if (!m.ok) continue;
@@ -218,7 +201,7 @@ void write_model_exports(const fs::path& out_dir, const std::vector<ModelOutputs
     written.insert(base + ".obj");
     written.insert(base + ".display.json");
   }
-  write_file_atomic((out_dir / "models.json").string(), records.dump(1) + "\n");
+  write_models_file((out_dir / "models.json").string(), records);
   written.insert("models.json");
 }
 
@@ -325,9 +308,9 @@ PairExecution execute_pairs(const RunConfig& config, const RunOptions& options,
       // Written here, in parallel (every name is already in the marker), not by the in-order
       // writer: a result waiting in the sequencer for an earlier pair (one whose model is still
       // being extracted) then holds its counts, not its 15 kB file.
-      if (outcome.ok) write_file_atomic(path, outcome.pair_json);
+      if (outcome.ok) write_pair_file(path, *outcome.file);
     }
-    std::string().swap(outcome.pair_json);
+    outcome.file.reset();
     return outcome;
   }, kPairPriority);
   tbb::flow::sequencer_node<PairOutcome> in_order(
@@ -371,7 +354,7 @@ std::set<std::string> previous_report_files(const OutputDir& dir) {
 
 void PairTotals::add(const PairOutcome& o) {
   if (!o.ok) {
-    failed_pairs.push_back({{"a", o.a}, {"b", o.b}, {"reason", o.error}});
+    failed_pairs.push_back({o.a, o.b, o.error});
     return;
   }
   if (o.match_seconds < 0) {
@@ -385,12 +368,10 @@ void PairTotals::add(const PairOutcome& o) {
   truncated += o.truncated ? 1 : 0;
   ++search_steps[o.search_step];
   if (o.scored) scored.push_back(o.scored_pair);
-  for (const eval::LevelStats& l : o.levels) {
-    eval::LevelStats& total = levels[l.level];
+  for (const LevelStatistics& l : o.levels) {
+    LevelStatistics& total = levels[l.level];
     total.level = l.level;
-    total.tree_nodes += l.tree_nodes;
-    total.pairs_in_sets += l.pairs_in_sets;
-    total.correct_pairs_in_sets += l.correct_pairs_in_sets;
+    total += l;
   }
 }
 
@@ -429,33 +410,34 @@ RunReport write_run_outputs(const RunConfig& config, OutputDir& dir,
 
   // Per-model records and skeleton exports (deterministic; no timings).
   write_model_exports(out_dir, models, written);
-  json failed_models = json::array();
+  eval::Summary summary;
   for (const ModelOutputs& m : models) {
     if (m.ok) continue;
     ++report.failed_models;
-    failed_models.push_back({{"id", m.id}, {"stage", m.failed_stage}, {"reason", m.error}});
+    summary.failed_models.push_back({m.id, m.failed_stage, m.error});
   }
 
   // The collection stage: every pair re-chosen from all pairs' answers (deterministic). A
   // problem there (say, an inconsistent pair file) is reported and leaves the pairwise results.
   std::vector<eval::ScoredPair> scored = totals.scored;
-  std::string final_method = "electors_voting";
+  eval::Method final_method = eval::Method::kElectorsVoting;
+  const std::string collection_method = eval::name(eval::Method::kCollectionConsistency);
   double collection_seconds = -1.0;
   int collection_changed = 0;
   // Each pair's collection.json entry when the stage ran, for the report.
-  std::map<std::string, std::string> collection_entries;
+  std::map<std::string, eval::CollectionEntry> collection_entries;
   if (config.collection.enabled) {
     try {
       CollectionStageResult collection = run_collection_stage(config, totals);
       for (eval::ScoredPair& s : scored) {
         const auto it = collection.counts.find({s.a, s.b});
-        if (it != collection.counts.end()) s.by_method[kCollectionMethod] = it->second;
+        if (it != collection.counts.end()) s.by_method[collection_method] = it->second;
         const auto rated = collection.rated.find({s.a, s.b});
-        if (rated != collection.rated.end()) s.rated[kCollectionMethod] = rated->second;
+        if (rated != collection.rated.end()) s.rated[collection_method] = rated->second;
       }
       put("collection.json", std::move(collection.text));
       collection_entries = std::move(collection.entries);
-      final_method = kCollectionMethod;
+      final_method = eval::Method::kCollectionConsistency;
       collection_seconds = collection.seconds;
       collection_changed = collection.pairs_changed;
     } catch (const DiskFullError&) {
@@ -470,8 +452,7 @@ RunReport write_run_outputs(const RunConfig& config, OutputDir& dir,
   std::vector<eval::ModelCoverage> coverage;
   for (const ModelOutputs& m : models) {
     if (!m.ok) continue;
-    coverage.push_back({m.id, m.record.value("class", std::string()),
-                        m.record.value("landmarks", 0), m.record.value("labelled_features", 0)});
+    coverage.push_back({m.id, m.record.model_class, m.record.landmarks, m.record.labelled_features});
   }
   const eval::PooledCoverage pooled_coverage = eval::pool_coverage(coverage);
 
@@ -479,11 +460,11 @@ RunReport write_run_outputs(const RunConfig& config, OutputDir& dir,
   const std::vector<double> thresholds = {0.0, 0.05, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9};
   std::vector<std::string> ids;
   for (const ModelOutputs& m : models) ids.push_back(m.id);
-  std::vector<std::string> methods = {"electors_voting"};
-  if (final_method == kCollectionMethod) methods.insert(methods.begin(), kCollectionMethod);
-  if (config.matching.run_best_elector) methods.push_back("best_elector");
-  if (config.matching.run_assignment) methods.push_back("assignment");
-  std::vector<eval::LevelStats> levels;
+  std::vector<std::string> methods = {eval::name(eval::Method::kElectorsVoting)};
+  if (final_method == eval::Method::kCollectionConsistency) methods.insert(methods.begin(), collection_method);
+  if (config.matching.run_best_elector) methods.push_back(eval::name(eval::Method::kBestElector));
+  if (config.matching.run_assignment) methods.push_back(eval::name(eval::Method::kAssignment));
+  std::vector<LevelStatistics> levels;
   for (const auto& [level, stats] : totals.levels) levels.push_back(stats);
   std::vector<std::pair<std::string, std::string>> table_files = {
       {"methods.md", eval::method_table_markdown(scored, methods)},
@@ -510,71 +491,56 @@ RunReport write_run_outputs(const RunConfig& config, OutputDir& dir,
   for (const auto& [name, bytes] : table_files) put("tables/" + name, bytes);
 
   // summary.json last: its presence means the run completed.
-  json by_method = json::object();
   for (const std::string& method : methods) {
     const eval::PooledCounts pooled = eval::pool_counts(scored, method);
-    by_method[method] = counts_json(pooled.counts, pooled.pairs);
-    by_method[method]["empty_pairs"] = eval::empty_pairs(scored, method).size();
-    json curve = json::array();
+    eval::MethodSummary& entry = summary.methods[method];
+    entry.pooled = {pooled.counts, pooled.pairs};
+    entry.empty_pairs = static_cast<long>(eval::empty_pairs(scored, method).size());
     for (const eval::ConfidencePoint& point : eval::confidence_curve(scored, method, thresholds)) {
-      curve.push_back({{"threshold", point.threshold},
-                       {"kept", point.kept},
-                       {"precision", optional_json(point.precision())},
-                       {"recall", optional_json(point.recall())}});
+      entry.confidence_curve.push_back({point.threshold, point.kept, point.precision(), point.recall()});
     }
-    if (!curve.empty()) by_method[method]["confidence_curve"] = std::move(curve);
   }
-  json classes = json::object();
   for (const auto& [key, counts] : eval::class_counts(scored)) {
     for (const auto& [method, pooled] : counts.methods) {
-      classes[key][method] = counts_json(pooled.counts, counts.pairs);
+      summary.classes[key][method] = {pooled.counts, counts.pairs};
     }
   }
-  const eval::PooledCounts main_counts = eval::pool_counts(scored, final_method);
-  json summary = counts_json(main_counts.counts, main_counts.pairs);
-  summary["method"] = final_method;  // the method behind the top-level figures
-  summary["name"] = config.name;
-  summary["scored_pairs"] = main_counts.pairs;
-  summary["pairs"] = pair_count;
-  summary["pairs_matched"] = totals.matched;
-  summary["pairs_resumed"] = totals.resumed;
-  summary["failed_pairs"] = totals.failed_pairs;
-  summary["models"] = model_count;
-  summary["failed_models"] = failed_models;
-  summary["methods"] = by_method;
-  summary["classes"] = classes;
+  const eval::PooledCounts main_counts = eval::pool_counts(scored, eval::name(final_method));
+  summary.counts = main_counts.counts;
+  summary.method = final_method;
+  summary.name = config.name;
+  summary.scored_pairs = main_counts.pairs;
+  summary.pairs = pair_count;
+  summary.pairs_matched = totals.matched;
+  summary.pairs_resumed = totals.resumed;
+  summary.failed_pairs = totals.failed_pairs;
+  summary.models = model_count;
   // Pairs of the final answer that came back empty although both models share >= 4 landmarks.
-  summary["empty_pairs"] = eval::empty_pairs(scored, final_method);
-  json steps = json::object();
-  for (const auto& [step, count] : totals.search_steps) steps[std::to_string(step)] = count;
-  summary["search_steps"] = steps;
-  summary["coverage"] = {{"models", pooled_coverage.models},
-                         {"landmarks", pooled_coverage.landmarks},
-                         {"labelled", pooled_coverage.labelled},
-                         {"share", optional_json(pooled_coverage.share())},
-                         {"labelled_per_model", optional_json(pooled_coverage.labelled_per_model())}};
-  summary["extractions"] = figures.extractions;
-  summary["cache_hits"] = figures.cache_hits;
-  summary["electors"] = totals.electors;
-  summary["truncated_pairs"] = totals.truncated;
-  summary["threads"] = figures.threads;
-  summary["timings_seconds"] = figures.timings_seconds;
+  summary.empty_pairs = eval::empty_pairs(scored, eval::name(final_method));
+  summary.search_steps = totals.search_steps;
+  summary.coverage = pooled_coverage;
+  summary.extractions = figures.extractions;
+  summary.cache_hits = figures.cache_hits;
+  summary.electors = totals.electors;
+  summary.truncated_pairs = totals.truncated;
+  summary.threads = figures.threads;
+  summary.timings_seconds = figures.timings_seconds;
   const double pairs_wall = figures.timings_seconds.value("pairs_stage_wall", 0.0);
-  summary["timings_seconds"]["pairs_per_second"] =
+  summary.timings_seconds["pairs_per_second"] =
       pairs_wall > 0 ? json((totals.matched - totals.resumed) / pairs_wall) : json(nullptr);
   if (collection_seconds >= 0.0) {
-    summary["timings_seconds"]["collection_stage"] = collection_seconds;
-    summary["collection_pairs_changed"] = collection_changed;
+    summary.timings_seconds["collection_stage"] = collection_seconds;
+    summary.collection_pairs_changed = collection_changed;
   }
-  summary["options"] = {{"skeleton", options_to_json(config.skeleton)},
-                        {"matching", options_to_json(config.matching)},
-                        {"collection", options_to_json(config.collection)},
-                        {"eval", options_to_json(config.eval)},
-                        {"report", options_to_json(config.report)}};
+  summary.options = {{"skeleton", options_to_json(config.skeleton)},
+                     {"matching", options_to_json(config.matching)},
+                     {"collection", options_to_json(config.collection)},
+                     {"eval", options_to_json(config.eval)},
+                     {"report", options_to_json(config.report)}};
   // Staged: the report reads it, and summary.json appears (atomically) only after the report,
   // so a run killed while writing the report does not look complete.
   const fs::path staged_summary = out_dir / "summary.json.staged";
-  put("summary.json.staged", summary.dump(2) + "\n");
+  put("summary.json.staged", eval::summary_file_text(summary));
 
   // The HTML report, rendered from what this function holds; a report problem does not fail the
   // run, a full disk does. It is written into an evbatch-owned staging folder and moved into
@@ -602,9 +568,7 @@ RunReport write_run_outputs(const RunConfig& config, OutputDir& dir,
       for (const PairTotals::Answered& a : totals.answered) {
         view.pair_files.push_back("pairs/" + pair_file_name(a.a, a.b));
       }
-      view.load_pair = [&](const std::string& name) {
-        return json::parse(read_file((out_dir / name).string()));
-      };
+      view.load_pair = [&](const std::string& name) { return read_pair_file((out_dir / name).string()); };
       const eval::ReportResult html = eval::render_report(
           view,
           [&](const std::string& id) -> std::optional<eval::ReportMesh> {

@@ -11,23 +11,6 @@
 namespace evbatch::pipeline {
 using nlohmann::json;
 
-namespace {
-
-// `text` (a dump(1) of one value: no raw newline inside its strings) with `depth` spaces before
-// every line, or every line but the first.
-std::string indented(const std::string& text, int depth, bool first_line = true) {
-  const std::string pad(static_cast<std::size_t>(depth), ' ');
-  std::string out = first_line ? pad : "";
-  out.reserve(text.size() + text.size() / 8);
-  for (const char c : text) {
-    out += c;
-    if (c == '\n') out += pad;
-  }
-  return out;
-}
-
-}  // namespace
-
 CollectionStageResult run_collection_stage(const RunConfig& config, const PairTotals& totals) {
   const auto start = std::chrono::steady_clock::now();
   std::map<std::string, int> index;
@@ -52,11 +35,8 @@ CollectionStageResult run_collection_stage(const RunConfig& config, const PairTo
   }
 
   CollectionStageResult result;
-  // collection.json's text, written in nlohmann's (sorted) key order with each value as dump(1)
-  // writes it at its depth; "pairs" grows entry by entry below.
-  result.text = "{\n \"format\": \"evbatch.collection\",\n \"options\": " +
-                indented(options_to_json(config.collection).dump(1), 1, false) + ",\n \"pairs\": [";
-  bool first_entry = true;
+  // collection.json grows entry by entry: no tree of the whole file is held.
+  eval::CollectionFileWriter file(options_to_json(config.collection));
   for (const PairTotals::Answered& r : totals.answered) {
     const ConsistentAnswer answer =
         collection.consistent(model_index(r.a), model_index(r.b), config.collection.consistency);
@@ -70,7 +50,12 @@ CollectionStageResult run_collection_stage(const RunConfig& config, const PairTo
 
     eval::PairScore score;
     if (r.scored) score = eval::score_pair(r.answer.labels_a, r.answer.labels_b, returned);
-    json list = json::array();
+    eval::CollectionEntry entry;
+    entry.a = r.a;
+    entry.b = r.b;
+    entry.scored = r.scored;
+    entry.kept = answer.kept;
+    entry.composed_paths = answer.composed_paths;
     // The largest support a pair can get: the direct answer and every consulted third model.
     const int k = config.collection.consistency.max_third_models;
     const double third_models = static_cast<double>(config.models.size()) - 2.0;
@@ -82,33 +67,20 @@ CollectionStageResult run_collection_stage(const RunConfig& config, const PairTo
       const double confidence =
           most_support > 0 ? std::min(1.0, static_cast<double>(m.votes) / most_support) : 0.0;
       if (r.scored) rated.push_back({confidence, score.verdicts[i]});
-      list.push_back({{"p", m.p},
-                      {"q", m.q},
-                      {"support", m.votes},
-                      {"confidence", confidence},
-                      {"label_a", r.answer.labels_a.at(m.p)},
-                      {"label_b", r.answer.labels_b.at(m.q)},
-                      {"verdict", r.scored ? verdict_name(score.verdicts[i]) : "not_judged"}});
+      entry.pairs.push_back({m.p, m.q, m.votes, confidence, r.answer.labels_a.at(m.p),
+                             r.answer.labels_b.at(m.q),
+                             r.scored ? score.verdicts[i] : eval::Verdict::kNotJudged});
     }
-    json entry = {{"a", r.a},
-                  {"b", r.b},
-                  {"scored", r.scored},
-                  {"kept", answer.kept},
-                  {"composed_paths", answer.composed_paths},
-                  {"pairs", list}};
     if (r.scored) {
-      entry["counts"] = counts_json(score.counts);
+      entry.counts = score.counts;
       result.counts[{r.a, r.b}] = score.counts;
       result.rated[{r.a, r.b}] = std::move(rated);
     }
-    result.text += first_entry ? "\n" : ",\n";
-    result.text += indented(entry.dump(1), 2);
-    first_entry = false;
-    result.entries[r.a + "|" + r.b] = entry.dump();
+    file.add(entry);
+    const std::string key = r.a + "|" + r.b;
+    result.entries[key] = std::move(entry);
   }
-  result.text += first_entry ? "]" : "\n ]";
-  result.text += ",\n \"pairs_changed\": " + std::to_string(result.pairs_changed) +
-                 ",\n \"version\": 1\n}\n";
+  result.text = file.finish(result.pairs_changed);
   result.seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;

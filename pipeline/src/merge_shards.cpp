@@ -12,6 +12,7 @@
 #include "evbatch/pipeline/batch_run.h"
 #include "evbatch/pipeline/file_util.h"
 #include "evbatch/pipeline/output_dir.h"
+#include "evbatch/pipeline/run_files.h"
 #include "evbatch/pipeline/shard_plan.h"
 
 namespace evbatch::pipeline {
@@ -45,11 +46,12 @@ int discover_shard_count(const fs::path& root) {
   return *counts.begin();
 }
 
-json read_json_file(const fs::path& path, const std::string& who) {
+// A shard's JSON file; the error names the shard and the file.
+json read_shard_json(const fs::path& path, const std::string& who) {
   try {
-    return json::parse(read_file(path.string()));
-  } catch (const json::parse_error& e) {
-    throw std::runtime_error(who + ": " + path.string() + ": invalid JSON: " + e.what());
+    return read_json_file(path.string());
+  } catch (const std::runtime_error& e) {
+    throw std::runtime_error(who + ": " + e.what());
   }
 }
 
@@ -77,7 +79,7 @@ RunReport run_merge(const RunConfig& config, const MergeOptions& options) {
                                                                   : " absent: the shard never ran)"));
       continue;
     }
-    json& m = manifests[k - 1] = read_json_file(manifest, shard_name(k, n));
+    json& m = manifests[k - 1] = read_shard_json(manifest, shard_name(k, n));
     if (m.value("format", "") != "evbatch.shard" || m.value("version", 0) != 1 ||
         m.value("shard", 0) != k || m.value("shards", 0) != n) {
       throw std::runtime_error(shard_name(k, n) + ": " + manifest.string() +
@@ -108,8 +110,10 @@ RunReport run_merge(const RunConfig& config, const MergeOptions& options) {
                  config.models.size(), all_pairs.size());
   }
 
-  // Pair outcomes, in the run's pair order, from the shards' pair files.
+  // Pair outcomes, in the run's pair order, from the shards' pair files (checked, then copied
+  // below file by file, so no pair file is held in memory).
   std::vector<PairOutcome> outcomes(all_pairs.size());
+  std::vector<std::string> source_files(all_pairs.size());
   RunFigures figures;
   double extraction = 0, features = 0, matching = 0, pairs_wall_max = 0, shard_total_max = 0;
   for (int k = 1; k <= n; ++k) {
@@ -124,6 +128,7 @@ RunReport run_merge(const RunConfig& config, const MergeOptions& options) {
           throw std::runtime_error(shard_name(k, n) + ": " + file.string() +
                                    " is missing, unreadable or not the pair its shard.json names");
         }
+        source_files[index] = file.string();
       } else {
         o.sequence = index;
         o.a = p.at("a").get<std::string>();
@@ -152,16 +157,21 @@ RunReport run_merge(const RunConfig& config, const MergeOptions& options) {
   for (int k = 1; k <= n; ++k) {
     const fs::path dir = shard_dir(config.output_dir, k, n);
     const fs::path records_path = dir / "models.json";
-    const json records = read_json_file(records_path, shard_name(k, n));
-    for (const json& record : records) {
-      const std::string id = record.at("id").get<std::string>();
+    std::vector<eval::ModelRecord> records;
+    try {
+      records = read_models_file(records_path.string());
+    } catch (const std::runtime_error& e) {
+      throw std::runtime_error(shard_name(k, n) + ": " + e.what());
+    }
+    for (eval::ModelRecord& record : records) {
+      const std::string id = record.id;
       const auto at = index_of.find(id);
       if (at == index_of.end()) {
         throw std::runtime_error(shard_name(k, n) + ": " + records_path.string() +
                                  ": model '" + id + "' is not in " + config.source);
       }
       if (found[at->second]) {
-        if (record != models[at->second].record && !options.quiet) {
+        if (eval::to_json(record) != eval::to_json(models[at->second].record) && !options.quiet) {
           std::fprintf(stderr, "warning: %s: model %s differs from an earlier shard's; using the earlier\n",
                        shard_name(k, n).c_str(), id.c_str());
         }
@@ -169,17 +179,17 @@ RunReport run_merge(const RunConfig& config, const MergeOptions& options) {
       }
       ModelOutputs& out = models[at->second];
       out.id = id;
-      out.record = record;
-      out.ok = record.at("ok").get<bool>();
+      out.ok = record.ok;
       if (out.ok) {
         const fs::path base = dir / "skeletons" / id;
         out.skeleton_json = read_file(base.string() + ".json");
         out.skeleton_obj = read_file(base.string() + ".obj");
         out.display_json = read_file(base.string() + ".display.json");
       } else {
-        out.failed_stage = record.value("stage", "");
-        out.error = record.value("reason", "");
+        out.failed_stage = record.stage;
+        out.error = record.reason;
       }
+      out.record = std::move(record);
       found[at->second] = 1;
     }
   }
@@ -200,8 +210,12 @@ RunReport run_merge(const RunConfig& config, const MergeOptions& options) {
   dir.record(pair_names);
   dir.remove_previous(previous_report_files(dir));
   PairTotals totals;
-  for (const PairOutcome& o : outcomes) {
-    if (o.ok) write_file_atomic((out_dir / "pairs" / pair_file_name(o.a, o.b)).string(), o.pair_json);
+  for (std::size_t k = 0; k < outcomes.size(); ++k) {
+    const PairOutcome& o = outcomes[k];
+    if (o.ok) {
+      write_file_atomic((out_dir / "pairs" / pair_file_name(o.a, o.b)).string(),
+                        read_file(source_files[k]));
+    }
     totals.add(o);
   }
   figures.timings_seconds = {{"total", std::chrono::duration<double>(std::chrono::steady_clock::now() - merge_start).count()},

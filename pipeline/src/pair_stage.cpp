@@ -7,66 +7,32 @@
 #include "evbatch/eval/score_pair.h"
 #include "evbatch/pipeline/content_hash.h"
 #include "evbatch/pipeline/file_util.h"
+#include "evbatch/pipeline/run_files.h"
 
 namespace evbatch::pipeline {
 using nlohmann::json;
 
 namespace {
 
-json features_json(const PreparedModel& m) {
-  json out = json::array();
+eval::PairSide pair_side(const PreparedModel& m) {
+  eval::PairSide side;
+  side.id = m.spec.id;
+  side.model_class = m.spec.model_class;
   for (int f = 0; f < m.features.size(); ++f) {
     const auto p = m.features.position.col(f);
     const auto e = m.features.embedded.col(f);
-    out.push_back({{"index", f},
-                   {"kind", feature_kind_name(m.features.kind[f])},
-                   {"position", {p.x(), p.y(), p.z()}},
-                   {"embedded", {e.x(), e.y(), e.z()}},
-                   {"radius", m.features.radius[f]},
-                   {"centricity", m.features.centricity[f]},
-                   {"chirality", m.features.chirality.empty() ? 0.0 : m.features.chirality[f]},
-                   {"label", m.labels[f]}});
+    side.features.push_back({m.features.kind[f],
+                             {p.x(), p.y(), p.z()},
+                             {e.x(), e.y(), e.z()},
+                             m.features.radius[f],
+                             m.features.centricity[f],
+                             m.features.chirality.empty() ? 0.0 : m.features.chirality[f],
+                             m.labels[f]});
   }
-  return out;
-}
-
-eval::MatchCounts counts_from_json(const json& j) {
-  eval::MatchCounts c;
-  c.correct = j.at("correct").get<long>();
-  c.judged = j.at("judged").get<long>();
-  c.returned = j.at("returned").get<long>();
-  c.ground_truth = j.at("ground_truth").get<long>();
-  return c;
+  return side;
 }
 
 }  // namespace
-
-eval::Verdict verdict_from_name(const std::string& name) {
-  if (name == "correct") return eval::Verdict::kCorrect;
-  if (name == "wrong") return eval::Verdict::kWrong;
-  if (name == "not_judged") return eval::Verdict::kNotJudged;
-  throw std::runtime_error("unknown verdict '" + name + "'");
-}
-
-const char* verdict_name(eval::Verdict verdict) {
-  switch (verdict) {
-    case eval::Verdict::kCorrect: return "correct";
-    case eval::Verdict::kWrong: return "wrong";
-    case eval::Verdict::kNotJudged: return "not_judged";
-  }
-  return "";
-}
-
-json counts_json(const eval::MatchCounts& c) {
-  auto ratio = [](std::optional<double> v) { return v ? json(*v) : json(nullptr); };
-  return {{"correct", c.correct},
-          {"judged", c.judged},
-          {"returned", c.returned},
-          {"ground_truth", c.ground_truth},
-          {"precision", ratio(c.precision())},
-          {"recall", ratio(c.recall())},
-          {"strict_precision", ratio(c.strict_precision())}};
-}
 
 std::string pair_file_name(const std::string& a, const std::string& b) {
   return a + "__" + b + ".json";
@@ -137,166 +103,102 @@ PairOutcome match_pair(int sequence, const PreparedModel& a, const PreparedModel
     out.error = std::string("matching failed: ") + e.what();
     return out;
   }
-  out.match_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  out.electors = match.search.electors;
-  out.truncated = match.search.truncated;
-  out.search_step = match.search_step;
-  out.scored = a.has_ground_truth && b.has_ground_truth;
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
-  json methods = json::object();
-  auto add_method = [&](const std::string& name, const std::vector<MatchedPair>& pairs) {
+  eval::PairFile file;
+  file.fingerprint = out.fingerprint;
+  file.a = pair_side(a);
+  file.b = pair_side(b);
+  file.scored = a.has_ground_truth && b.has_ground_truth;
+  file.electors = match.search.electors;
+  file.mirror_electors = match.search.mirror_electors;
+  file.tree_nodes = match.search.tree_nodes;
+  file.truncated = match.search.truncated;
+  file.truncation_reason = match.search.truncation_reason;
+  file.search = {match.search_step, match.epsilon_c_used, match.epsilon_rd_used,
+                 match.elector_min_level_used};
+  auto add_method = [&](eval::Method method, const std::vector<MatchedPair>& pairs) {
     std::vector<std::pair<int, int>> returned;
     for (const MatchedPair& m : pairs) returned.emplace_back(m.p, m.q);
     const eval::PairScore score = eval::score_pair(a.labels, b.labels, returned);
-    json list = json::array();
+    eval::PairMethodResult& result = file.methods[method];
     for (std::size_t i = 0; i < pairs.size(); ++i) {
-      const double confidence = pair_confidence(match, nq, pairs[i]);
-      list.push_back({{"p", pairs[i].p},
-                      {"q", pairs[i].q},
-                      {"votes", pairs[i].votes},
-                      {"confidence", confidence},
-                      {"label_a", a.labels[pairs[i].p]},
-                      {"label_b", b.labels[pairs[i].q]},
-                      {"verdict", out.scored ? verdict_name(score.verdicts[i]) : "not_judged"}});
+      result.pairs.push_back({pairs[i].p, pairs[i].q, pairs[i].votes,
+                              pair_confidence(match, nq, pairs[i]), a.labels[pairs[i].p],
+                              b.labels[pairs[i].q],
+                              file.scored ? score.verdicts[i] : eval::Verdict::kNotJudged});
     }
-    json method = {{"pairs", list}};
-    if (out.scored) {
-      method["counts"] = counts_json(score.counts);
-      out.scored_pair.by_method[name] = score.counts;
-      if (name == "electors_voting") {
-        std::vector<eval::RatedVerdict>& rated = out.scored_pair.rated[name];
-        for (std::size_t i = 0; i < pairs.size(); ++i) {
-          rated.push_back({list[i].at("confidence").get<double>(), score.verdicts[i]});
-        }
-      }
-    }
-    methods[name] = method;
+    if (file.scored) result.counts = score.counts;
+    return &result;
   };
-  add_method("electors_voting", match.electors_voting.pairs);
-  out.answer = {match.electors_voting.pairs, a.features.size(), a.features.junction_count,
-                b.features.size(), b.features.junction_count, a.labels, b.labels};
+  eval::PairMethodResult* voting = add_method(eval::Method::kElectorsVoting, match.electors_voting.pairs);
   if (config.matching.refine_siblings.enabled) {
-    methods["electors_voting"]["refine_siblings"] = {
-        {"groups", match.refinement.groups},
-        {"groups_changed", match.refinement.groups_changed},
-        {"pairs_changed", match.refinement.pairs_changed}};
+    voting->refine_siblings = eval::PairMethodResult::Refinement{
+        match.refinement.groups, match.refinement.groups_changed, match.refinement.pairs_changed};
   }
   if (config.matching.mirror_flips.enabled) {
-    methods["electors_voting"]["mirror_flips"] = {{"candidates", match.mirror_flips.candidates},
-                                                  {"flips", match.mirror_flips.flips}};
+    voting->mirror_flips =
+        eval::PairMethodResult::MirrorFlips{match.mirror_flips.candidates, match.mirror_flips.flips};
   }
-  if (config.matching.run_best_elector) add_method("best_elector", match.best_elector);
-  if (config.matching.run_assignment) add_method("assignment", match.assignment.pairs);
-
-  json levels = json::array();
+  if (config.matching.run_best_elector) add_method(eval::Method::kBestElector, match.best_elector);
+  if (config.matching.run_assignment) add_method(eval::Method::kAssignment, match.assignment.pairs);
   for (const LevelStatistics& s : match.search.levels) {
-    if (s.candidates == 0 && s.tree_nodes == 0) continue;
-    levels.push_back({{"level", s.level},
-                      {"candidates", s.candidates},
-                      {"rejected_t1", s.rejected_t1},
-                      {"rejected_t2", s.rejected_t2},
-                      {"rejected_t3", s.rejected_t3},
-                      {"rejected_t4", s.rejected_t4},
-                      {"t4_degenerate", s.t4_degenerate},
-                      {"tree_nodes", s.tree_nodes},
-                      {"pairs_in_sets", s.pairs_in_sets},
-                      {"correct_pairs", s.correct_pairs}});
-    out.levels.push_back({s.level, static_cast<long>(s.tree_nodes), static_cast<long>(s.pairs_in_sets),
-                          static_cast<long>(s.correct_pairs)});
+    if (s.candidates != 0 || s.tree_nodes != 0) file.levels.push_back(s);
   }
-  json votes = json::array();
-  for (int p = 0; p < np; ++p) {
-    json row = json::array();
-    for (int q = 0; q < nq; ++q) row.push_back(match.search.votes[static_cast<std::size_t>(p) * nq + q]);
-    votes.push_back(row);
+  file.votes.assign(static_cast<std::size_t>(np), std::vector<std::int64_t>(static_cast<std::size_t>(nq)));
+  for (int p = 0; p < np; ++p)
+    for (int q = 0; q < nq; ++q)
+      file.votes[p][q] = match.search.votes[static_cast<std::size_t>(p) * nq + q];
+
+  out = pair_outcome(sequence, file);
+  out.match_seconds = seconds;
+  out.file = std::move(file);
+  return out;
+}
+
+PairOutcome pair_outcome(int sequence, const eval::PairFile& file) {
+  PairOutcome out;
+  out.sequence = sequence;
+  out.fingerprint = file.fingerprint;
+  out.a = file.a.id;
+  out.b = file.b.id;
+  out.scored_pair.a = out.a;
+  out.scored_pair.b = out.b;
+  out.scored_pair.class_a = file.a.model_class;
+  out.scored_pair.class_b = file.b.model_class;
+  out.scored = file.scored;
+  out.electors = file.electors;
+  out.truncated = file.truncated;
+  out.search_step = file.search.step;
+  out.levels = file.levels;
+  for (const auto& [method, result] : file.methods) {
+    if (result.counts) out.scored_pair.by_method[eval::name(method)] = *result.counts;
   }
-  json pair = {{"format", "evbatch.pair"},
-                     {"version", 1},
-                     {"fingerprint", out.fingerprint},
-                     {"a", {{"id", a.spec.id}, {"class", a.spec.model_class}, {"features", features_json(a)}}},
-                     {"b", {{"id", b.spec.id}, {"class", b.spec.model_class}, {"features", features_json(b)}}},
-                     {"scored", out.scored},
-                     {"electors", match.search.electors},
-                     {"mirror_electors", match.search.mirror_electors},
-                     {"tree_nodes", match.search.tree_nodes},
-                     {"truncated", match.search.truncated},
-                     {"truncation_reason", match.search.truncation_reason},
-                     {"search",
-                      {{"step", match.search_step},
-                       {"epsilon_c", match.epsilon_c_used},
-                       {"epsilon_rd", match.epsilon_rd_used},
-                       {"elector_min_level", match.elector_min_level_used}}},
-                     {"methods", methods},
-                     {"levels", levels},
-                     {"votes", votes}};
-  // The checksum covers the rest of the file, so that --resume never reuses a pair file whose
-  // answer or counts were edited after it was written.
-  pair["checksum"] = content_hash_hex(pair.dump(1));
-  out.pair_json = pair.dump(1) + "\n";
+  out.answer.labels_a = file.a.labels();
+  out.answer.labels_b = file.b.labels();
+  out.answer.features_a = static_cast<int>(file.a.features.size());
+  out.answer.features_b = static_cast<int>(file.b.features.size());
+  out.answer.junctions_a = file.a.junction_count();
+  out.answer.junctions_b = file.b.junction_count();
+  if (const eval::PairMethodResult* voting = file.method(eval::Method::kElectorsVoting)) {
+    std::vector<eval::RatedVerdict>* rated =
+        file.scored ? &out.scored_pair.rated[eval::name(eval::Method::kElectorsVoting)] : nullptr;
+    for (const eval::PairMatch& m : voting->pairs) {
+      out.answer.pairs.push_back({m.p, m.q, m.votes});
+      if (rated != nullptr) rated->push_back({m.confidence, m.verdict});
+    }
+  }
   out.ok = true;
   return out;
 }
 
 bool load_pair_outcome(const std::string& path, const std::string& fingerprint, int sequence,
                        PairOutcome& outcome) {
-  std::error_code error;
-  if (!std::filesystem::exists(path, error)) return false;
-  try {
-    std::string text = read_file(path);
-    json pair = json::parse(text);
-    if (pair.value("format", "") != "evbatch.pair" || pair.value("fingerprint", "") != fingerprint) {
-      return false;
-    }
-    const std::string checksum = pair.value("checksum", "");
-    pair.erase("checksum");
-    if (checksum != content_hash_hex(pair.dump(1))) return false;  // edited: recompute
-    PairOutcome out;
-    out.sequence = sequence;
-    out.fingerprint = fingerprint;
-    out.a = pair.at("a").at("id").get<std::string>();
-    out.b = pair.at("b").at("id").get<std::string>();
-    out.scored_pair.a = out.a;
-    out.scored_pair.b = out.b;
-    out.scored_pair.class_a = pair.at("a").at("class").get<std::string>();
-    out.scored_pair.class_b = pair.at("b").at("class").get<std::string>();
-    out.scored = pair.at("scored").get<bool>();
-    out.electors = pair.at("electors").get<std::int64_t>();
-    out.truncated = pair.at("truncated").get<bool>();
-    out.search_step = pair.at("search").at("step").get<int>();
-    for (const auto& [name, method] : pair.at("methods").items()) {
-      if (out.scored) out.scored_pair.by_method[name] = counts_from_json(method.at("counts"));
-    }
-    const auto read_side = [](const json& features, std::vector<std::string>& labels,
-                              int& feature_count, int& junction_count) {
-      for (const json& f : features) {
-        labels.push_back(f.at("label").get<std::string>());
-        junction_count += f.at("kind").get<std::string>() == "junction" ? 1 : 0;
-      }
-      feature_count = static_cast<int>(labels.size());
-    };
-    read_side(pair.at("a").at("features"), out.answer.labels_a, out.answer.features_a,
-              out.answer.junctions_a);
-    read_side(pair.at("b").at("features"), out.answer.labels_b, out.answer.features_b,
-              out.answer.junctions_b);
-    for (const json& m : pair.at("methods").at("electors_voting").at("pairs")) {
-      out.answer.pairs.push_back(
-          {m.at("p").get<int>(), m.at("q").get<int>(), m.at("votes").get<std::int64_t>()});
-      if (out.scored) {
-        out.scored_pair.rated["electors_voting"].push_back(
-            {m.at("confidence").get<double>(), verdict_from_name(m.at("verdict").get<std::string>())});
-      }
-    }
-    for (const json& level : pair.at("levels")) {
-      out.levels.push_back({level.at("level").get<int>(), level.at("tree_nodes").get<long>(),
-                            level.at("pairs_in_sets").get<long>(), level.at("correct_pairs").get<long>()});
-    }
-    out.pair_json = std::move(text);
-    out.ok = true;
-    outcome = std::move(out);
-    return true;
-  } catch (const std::exception&) {
-    return false;  // unreadable or partial: recompute
-  }
+  const std::optional<eval::PairFile> file = read_pair_file_if_current(path, fingerprint);
+  if (!file) return false;
+  outcome = pair_outcome(sequence, *file);
+  return true;
 }
 
 }  // namespace evbatch::pipeline

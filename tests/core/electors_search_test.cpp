@@ -129,13 +129,11 @@ void expect_same_search(const ElectorsSearchResult& dfs, const ElectorsSearchRes
     SCOPED_TRACE("level " + std::to_string(k + 1));
     EXPECT_EQ(dfs.levels[k].tree_nodes, bfs.levels[k].tree_nodes);
     EXPECT_EQ(dfs.levels[k].candidates, bfs.levels[k].candidates);
-    EXPECT_EQ(dfs.levels[k].rejected_t1, bfs.levels[k].rejected_t1);
-    EXPECT_EQ(dfs.levels[k].rejected_t2, bfs.levels[k].rejected_t2);
-    EXPECT_EQ(dfs.levels[k].rejected_t3, bfs.levels[k].rejected_t3);
-    EXPECT_EQ(dfs.levels[k].rejected_t4, bfs.levels[k].rejected_t4);
+    EXPECT_EQ(dfs.levels[k].rejected, bfs.levels[k].rejected);
     EXPECT_EQ(dfs.levels[k].t4_degenerate, bfs.levels[k].t4_degenerate);
     EXPECT_EQ(dfs.levels[k].pairs_in_sets, bfs.levels[k].pairs_in_sets);
     EXPECT_EQ(dfs.levels[k].correct_pairs, bfs.levels[k].correct_pairs);
+    EXPECT_TRUE(dfs.levels[k] == bfs.levels[k]);  // and any count added later
   }
 }
 
@@ -224,7 +222,8 @@ TEST(ElectorsSearch, DepthFirstEqualsBreadthFirstWithRequiredJunctionPairs) {
     SCOPED_TRACE("seed " + std::to_string(seed));
     const ElectorsSearchResult dfs = search_electors(t1, t2, options);
     expect_same_search(dfs, search_electors_breadth_first(t1, t2, options));
-    for (const LevelStatistics& level : dfs.levels) t3_rejections += static_cast<int>(level.rejected_t3);
+    for (const LevelStatistics& level : dfs.levels)
+      t3_rejections += static_cast<int>(level.rejected_by(PruningTest::kT3));
   }
   EXPECT_GT(t3_rejections, 0);  // the cases exercise T3
 }
@@ -247,7 +246,8 @@ TEST(ElectorsSearch, EveryT4VectorWidthGivesTheSameSearch) {
     const ElectorsSearchResult tree_reference = search_electors(t1, t2, reference_options);
     std::int64_t t4_tests = 0;
     for (const LevelStatistics& level : tree_reference.levels) {
-      t4_tests += level.candidates - level.rejected_t1 - level.rejected_t2 - level.rejected_t3;
+      t4_tests += level.candidates - level.rejected_by(PruningTest::kT1) -
+                  level.rejected_by(PruningTest::kT2) - level.rejected_by(PruningTest::kT3);
     }
     EXPECT_GT(t4_tests, 1000);
     EXPECT_GT(tree_reference.electors, 100);
@@ -445,6 +445,29 @@ TEST(AdaptiveSearch, OptionsValidateThemselves) {
   options = {};
   options.min_electors = 0;
   EXPECT_THROW(options.validate(), std::invalid_argument);
+}
+
+TEST(LevelStatistics, PlusEqualsAddsEveryCountAndKeepsTheLevel) {
+  LevelStatistics a;
+  a.level = 5;
+  a.candidates = 10;
+  a.rejected = {1, 2, 3, 4};
+  a.t4_degenerate = 1;
+  a.tree_nodes = 6;
+  a.pairs_in_sets = 30;
+  a.correct_pairs = 20;
+  LevelStatistics b = a;
+  b.level = 7;
+  b.rejected_by(PruningTest::kT2) = 9;
+  a += b;
+  EXPECT_EQ(a.level, 5);
+  EXPECT_EQ(a.candidates, 20);
+  EXPECT_EQ(a.rejected, (std::array<std::int64_t, kPruningTestCount>{2, 11, 6, 8}));
+  EXPECT_EQ(a.t4_degenerate, 2);
+  EXPECT_EQ(a.tree_nodes, 12);
+  EXPECT_EQ(a.pairs_in_sets, 60);
+  EXPECT_EQ(a.correct_pairs, 40);
+  EXPECT_STREQ(pruning_test_name(PruningTest::kT4), "t4");
 }
 
 }  // namespace

@@ -80,5 +80,30 @@ TEST(E2eCli, MissingOrUnreadableConfigExitsTwo) {
   EXPECT_TRUE(contains(unknown.err, "--no-such-flag")) << unknown.err;
 }
 
+// Every subcommand's bad arguments exit 2 with a message naming the argument, before any file
+// is written.
+TEST(E2eCli, BadSubcommandArgumentsExitTwoNamingThem) {
+  TempDir dir("cli-args");
+  const fs::path run = dir / "run";
+  fs::create_directories(run);
+  const auto expect_usage = [&](const std::vector<std::string>& args, const std::string& named) {
+    const ProcessResult r = run_evbatch(args, dir.path());
+    EXPECT_EQ(r.exit_code, 2) << args.front() << ": " << r.err;
+    EXPECT_TRUE(contains(r.err, named)) << args.front() << ": " << r.err;
+  };
+  expect_usage({"tag", "--leave-one-out", "--run", run.string(), "--method", "bogus"}, "--method");
+  expect_usage({"tag", "--leave-one-out", "--run", run.string()}, "--run");
+  expect_usage({"tag"}, "MESH");
+  expect_usage({"compatible", "--run", run.string(), "--pair", "a__b", "--out", (dir / "c").string()},
+               "--pair a__b");
+  expect_usage({"compatible", "--run", run.string(), "--pair", "a__b", "--out", (dir / "c").string(),
+                "--method", "collection_consistency"},
+               "--method");
+  expect_usage({"merge"}, "--config");
+  write_bytes(dir / "config.json", "{}");
+  expect_usage({"--config", (dir / "config.json").string(), "--shard", "3/2"}, "--shard");
+  EXPECT_FALSE(fs::exists(dir / "c"));
+}
+
 }  // namespace
 }  // namespace evbatch::e2e

@@ -6,5 +6,6 @@ evbatch_add_test(evbatch_eval_tests
     score_pair_test.cpp
     tables_test.cpp
     tagging_test.cpp
+    run_files_test.cpp
   LIBS evbatch::eval evbatch::core evbatch::testing
   LABEL fast)

@@ -188,8 +188,19 @@ TEST(TablesTest, MethodTable) {
   EXPECT_THROW((void)method_table_markdown(make_pairs(), {"m", "m"}), std::invalid_argument);
 }
 
+// The level table's four figures; the other counts stay 0.
+LevelStatistics level_stats(int level, long tree_nodes, long pairs_in_sets, long correct_pairs) {
+  LevelStatistics s;
+  s.level = level;
+  s.tree_nodes = tree_nodes;
+  s.pairs_in_sets = pairs_in_sets;
+  s.correct_pairs = correct_pairs;
+  return s;
+}
+
 TEST(TablesTest, LevelTableSortsLevels) {
-  const std::vector<LevelStats> levels = {{5, 100, 40, 30}, {4, 10, 30, 7}, {6, 0, 0, 0}};
+  const std::vector<LevelStatistics> levels = {level_stats(5, 100, 40, 30),
+                                               level_stats(4, 10, 30, 7), level_stats(6, 0, 0, 0)};
   EXPECT_EQ(level_table_markdown(levels),
             "| level | tree nodes | pairs in sets | correct pairs in sets | correct share |\n"
             "| --- | --- | --- | --- | --- |\n"
@@ -201,7 +212,7 @@ TEST(TablesTest, LevelTableSortsLevels) {
             "4,10,30,7,0.233\n"
             "5,100,40,30,0.750\n"
             "6,0,0,0,\n");
-  EXPECT_THROW((void)level_table_csv({{4, 1, 1, 1}, {4, 2, 2, 2}}), std::invalid_argument);
+  EXPECT_THROW((void)level_table_csv({level_stats(4, 1, 1, 1), level_stats(4, 2, 2, 2)}), std::invalid_argument);
 }
 
 // Class names and methods are free text from the config: formula-like ones are neutralised in
@@ -242,7 +253,7 @@ TEST(TablesTest, CsvNeutralisesFormulaClassNamesAndMethods) {
 }
 
 TEST(TablesTest, CsvKeepsNegativeNumbers) {
-  EXPECT_EQ(level_table_csv({{-1, 2, 4, 1}}),
+  EXPECT_EQ(level_table_csv({level_stats(-1, 2, 4, 1)}),
             "level,tree_nodes,pairs_in_sets,correct_pairs_in_sets,correct_share\n"
             "-1,2,4,1,0.250\n");
   ScoredPair pair;

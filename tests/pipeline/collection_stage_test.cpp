@@ -55,7 +55,11 @@ TEST(CollectionStage, RepairsTheInconsistentPairAndScoresIt) {
     EXPECT_EQ(p.at("label_a"), p.at("label_b"));
   }
   ASSERT_EQ(result.entries.size(), 21u);
-  EXPECT_EQ(nlohmann::json::parse(result.entries.at("m0|m1")), first);
+  EXPECT_EQ(eval::to_json(result.entries.at("m0|m1")), first);
+  // And the typed reader gives back every entry.
+  const eval::CollectionFile typed = eval::collection_file_from_json(file, "collection.json");
+  EXPECT_EQ(eval::to_json(typed), file);
+  EXPECT_EQ(typed.pairs_changed, 1);
 }
 
 TEST(CollectionStage, AnEmptyCollectionIsStillTheCanonicalText) {

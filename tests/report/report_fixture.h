@@ -11,6 +11,7 @@
 #include <string>
 
 #include "evbatch/eval/render_report.h"
+#include "evbatch/eval/run_files.h"
 
 namespace evbatch::eval::testing {
 
@@ -31,19 +32,18 @@ inline nlohmann::json read_json_file(const std::filesystem::path& path) {
 inline RunView load_run_view(const std::filesystem::path& dir) {
   namespace fs = std::filesystem;
   RunView view;
-  view.summary = read_json_file(dir / "summary.json");
-  view.models = read_json_file(dir / "models.json");
-  if (fs::exists(dir / "collection.json")) view.collection_pairs = collection_pairs_of(read_json_file(dir / "collection.json"));
-  if (view.models.is_array()) {
-    for (const nlohmann::json& m : view.models) {
-      if (!m.is_object() || !m.contains("id")) continue;
-      const std::string id = m.at("id").get<std::string>();
-      const fs::path skeleton = dir / "skeletons" / (id + ".json");
-      if (fs::exists(skeleton)) view.skeletons[id] = read_json_file(skeleton);
-      const fs::path display = dir / "skeletons" / (id + ".display.json");
-      if (!fs::exists(display)) continue;
-      view.displays[id] = display_from_json(read_json_file(display), display.string());
-    }
+  view.summary = summary_from_json(read_json_file(dir / "summary.json"), (dir / "summary.json").string());
+  view.models = models_file_from_json(read_json_file(dir / "models.json"), (dir / "models.json").string());
+  if (fs::exists(dir / "collection.json")) {
+    view.collection_pairs = collection_pairs_of(
+        collection_file_from_json(read_json_file(dir / "collection.json"), "collection.json"));
+  }
+  for (const ModelRecord& m : view.models) {
+    const fs::path skeleton = dir / "skeletons" / (m.id + ".json");
+    if (fs::exists(skeleton)) view.skeletons[m.id] = read_json_file(skeleton);
+    const fs::path display = dir / "skeletons" / (m.id + ".display.json");
+    if (!fs::exists(display)) continue;
+    view.displays[m.id] = display_from_json(read_json_file(display), display.string());
   }
   if (fs::is_directory(dir / "pairs")) {
     for (const auto& entry : fs::directory_iterator(dir / "pairs")) {
@@ -52,7 +52,9 @@ inline RunView load_run_view(const std::filesystem::path& dir) {
       }
     }
   }
-  view.load_pair = [dir](const std::string& name) { return read_json_file(dir / name); };
+  view.load_pair = [dir](const std::string& name) {
+    return pair_file_from_json(read_json_file(dir / name), (dir / name).string());
+  };
   return view;
 }
 

@@ -8,6 +8,7 @@
 // O(depth * |P||Q| / 64 + |P||Q|) however many electors there are. T1 and T2 are precomputed
 // into bit sets over pairs; a child's candidates are its parent's ANDed with one row.
 
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -66,19 +67,35 @@ struct ElectorsSearchOptions {
   bool find_best_elector = false;
 };
 
+// The pruning tests of the cascade (§4.2), in the order a candidate meets them.
+enum class PruningTest : int { kT1 = 0, kT2, kT3, kT4 };
+inline constexpr int kPruningTestCount = 4;
+// "t1".."t4": the suffix of the "rejected_<name>" counts in pair files and tables.
+[[nodiscard]] constexpr const char* pruning_test_name(PruningTest test) {
+  constexpr const char* kNames[kPruningTestCount] = {"t1", "t2", "t3", "t4"};
+  return kNames[static_cast<int>(test)];
+}
+
 struct LevelStatistics {
   int level = 0;
-  std::int64_t candidates = 0;   // pairs considered (1-1 and order allowed) at this level
-  std::int64_t rejected_t1 = 0;  // rejected by each test, in cascade order
-  std::int64_t rejected_t2 = 0;
-  std::int64_t rejected_t3 = 0;
-  std::int64_t rejected_t4 = 0;
-  std::int64_t t4_degenerate = 0;  // of rejected_t4, those with a rank-deficient configuration
+  std::int64_t candidates = 0;  // pairs considered (1-1 and order allowed) at this level
+  // Candidates rejected by each test, indexed by PruningTest (a candidate counts once, at the
+  // first test it fails).
+  std::array<std::int64_t, kPruningTestCount> rejected{};
+  std::int64_t t4_degenerate = 0;  // of the T4 rejections, those with a rank-deficient configuration
   std::int64_t tree_nodes = 0;     // accepted sets at this level (Table 1)
   // With a correct-pair mask: pairs summed over this level's sets, and how many were correct
   // (Table 2's percentage is correct_pairs / pairs_in_sets).
   std::int64_t pairs_in_sets = 0;
   std::int64_t correct_pairs = 0;
+
+  [[nodiscard]] std::int64_t& rejected_by(PruningTest test) { return rejected[static_cast<int>(test)]; }
+  [[nodiscard]] std::int64_t rejected_by(PruningTest test) const {
+    return rejected[static_cast<int>(test)];
+  }
+  // Adds every count of `other` (the level is kept).
+  LevelStatistics& operator+=(const LevelStatistics& other);
+  friend bool operator==(const LevelStatistics&, const LevelStatistics&) = default;
 };
 
 struct ElectorsSearchResult {

@@ -20,6 +20,8 @@
 #include <string_view>
 #include <vector>
 
+#include "evbatch/eval/run_files.h"
+
 namespace evbatch::eval {
 
 // A model's surface, only used to draw its silhouette behind the skeleton.
@@ -34,11 +36,11 @@ using ReportMeshProvider = std::function<std::optional<ReportMesh>(const std::st
 
 // What the report shows: the contents of the run's files, as the pipeline holds them.
 struct RunView {
-  nlohmann::json summary;     // summary.json
-  nlohmann::json models;      // models.json (an array of model records)
-  // collection.json's entry per pair as JSON text, by "<a>|<b>" (model ids); empty when the
-  // collection stage did not run. collection_pairs_of() makes it from a whole collection.json.
-  std::map<std::string, std::string> collection_pairs;
+  Summary summary;                  // summary.json
+  std::vector<ModelRecord> models;  // models.json
+  // collection.json's entry per pair, by "<a>|<b>" (model ids); empty when the collection stage
+  // did not run. collection_pairs_of() makes it from a whole collection.json.
+  std::map<std::string, CollectionEntry> collection_pairs;
   // skeletons/<id>.json per model id (models that have pair pages need theirs).
   std::map<std::string, nlohmann::json> skeletons;
   // The 3D view's data per model id (skeletons/<id>.display.json): the display proxy and the
@@ -51,11 +53,11 @@ struct RunView {
   std::map<std::string, Display> displays;
   // Pair files ("pairs/<A>__<B>.json"), and how to read one (it may throw; the error names it).
   std::vector<std::string> pair_files;
-  std::function<nlohmann::json(const std::string& pair_file)> load_pair;
+  std::function<PairFile(const std::string& pair_file)> load_pair;
 };
 
-// collection.json's "pairs" as RunView::collection_pairs wants them (null or no "pairs": empty).
-[[nodiscard]] std::map<std::string, std::string> collection_pairs_of(const nlohmann::json& collection);
+// collection.json's pairs as RunView::collection_pairs wants them.
+[[nodiscard]] std::map<std::string, CollectionEntry> collection_pairs_of(CollectionFile collection);
 
 // The 3D view's data of one model from its skeletons/<id>.display.json content ({"vertices":
 // [x, y, z, ...], "triangles": [i, j, k, ...], "landmarks": [...]}); throws std::runtime_error

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "evbatch/core/electors_search.h"
 #include "evbatch/eval/score_pair.h"
 
 namespace evbatch::eval {
@@ -26,14 +27,6 @@ struct ScoredPair {
   std::map<std::string, MatchCounts> by_method;
   // Per method that rates its pairs: each returned pair's confidence and verdict.
   std::map<std::string, std::vector<RatedVerdict>> rated;
-};
-
-// Elector statistics at one search-tree level, summed over model pairs (paper Tables 1 and 2).
-struct LevelStats {
-  int level = 0;                   // tree level (number of feature pairs in a set)
-  long tree_nodes = 0;             // search-tree nodes (correspondence sets) at this level
-  long pairs_in_sets = 0;          // feature pairs in those sets
-  long correct_pairs_in_sets = 0;  // of those, correct ones (score_pair's kCorrect)
 };
 
 struct PooledCounts {
@@ -83,10 +76,11 @@ struct ClassCounts {
 [[nodiscard]] std::string class_table_csv(const std::vector<ScoredPair>& pairs,
                                           const std::vector<std::string>& methods);
 
-// One row per level (sorted): level, tree nodes, pairs in sets, correct pairs in sets, correct
-// share (= correct / pairs in sets). Throws std::invalid_argument on a repeated level.
-[[nodiscard]] std::string level_table_markdown(const std::vector<LevelStats>& levels);
-[[nodiscard]] std::string level_table_csv(const std::vector<LevelStats>& levels);
+// One row per level (sorted) of the search statistics summed over model pairs (paper Tables 1
+// and 2): level, tree nodes, pairs in sets, correct pairs in sets, correct share (= correct /
+// pairs in sets). Throws std::invalid_argument on a repeated level.
+[[nodiscard]] std::string level_table_markdown(const std::vector<LevelStatistics>& levels);
+[[nodiscard]] std::string level_table_csv(const std::vector<LevelStatistics>& levels);
 
 // One row per method (given order): method, pairs, the pooled counts, precision, recall, strict
 // precision.

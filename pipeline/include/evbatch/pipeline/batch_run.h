@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "evbatch/eval/run_files.h"
 #include "evbatch/eval/tables.h"
 #include "evbatch/pipeline/config.h"
 #include "evbatch/pipeline/output_dir.h"
@@ -59,7 +60,7 @@ struct RunReport {
 // What the outputs need of one model: what a run has in memory, or a merge reads from a shard.
 struct ModelOutputs {
   std::string id;
-  nlohmann::json record;      // its models.json entry
+  eval::ModelRecord record;   // its models.json entry
   bool ok = false;
   std::string failed_stage;   // when !ok
   std::string error;          // when !ok
@@ -77,8 +78,8 @@ struct PairTotals {
     PairAnswer answer;
   };
   std::vector<Answered> answered;          // ok pairs, in order: the collection stage's input
-  std::map<int, eval::LevelStats> levels;  // by level
-  nlohmann::json failed_pairs = nlohmann::json::array();
+  std::map<int, LevelStatistics> levels;  // by level
+  std::vector<eval::Summary::FailedPair> failed_pairs;
   int matched = 0;
   int resumed = 0;
   double match_seconds = 0.0;  // matching time of the pairs computed (not resumed)

@@ -9,25 +9,23 @@
 #include <string>
 #include <utility>
 
+#include "evbatch/eval/run_files.h"
 #include "evbatch/eval/score_pair.h"
 #include "evbatch/pipeline/batch_run.h"
 #include "evbatch/pipeline/config.h"
 
 namespace evbatch::pipeline {
 
-inline const std::string kCollectionMethod = "collection_consistency";
-
 struct CollectionStageResult {
   std::map<std::pair<std::string, std::string>, eval::MatchCounts> counts;  // scored pairs (a, b)
   // Scored pairs (a, b): each returned pair's confidence (support over the most a pair can get:
   // direct_weight + one per third model) and verdict.
   std::map<std::pair<std::string, std::string>, std::vector<eval::RatedVerdict>> rated;
-  // collection.json's bytes: every pair's consistent answer with verdicts, the text
-  // nlohmann::json::dump(1) gives, built pair by pair so that no tree of the whole file is held
-  // (at 300 models the tree took ~0.6 GB for a 77 MB file).
+  // collection.json's bytes (eval::CollectionFileWriter): every pair's consistent answer with
+  // verdicts.
   std::string text;
-  // Each pair's entry of "pairs" as compact JSON, by "a|b": what the report shows per pair.
-  std::map<std::string, std::string> entries;
+  // Each pair's entry, by "a|b": what the report shows per pair.
+  std::map<std::string, eval::CollectionEntry> entries;
   int pairs = 0;
   int pairs_changed = 0;  // pairs whose answer differs from electors voting's
   double seconds = 0.0;

@@ -2,9 +2,11 @@
 // Per model pair: electors voting and the baselines, scored against the labels.
 
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "evbatch/eval/run_files.h"
 #include "evbatch/eval/tables.h"
 #include "evbatch/pipeline/model_stage.h"
 
@@ -25,9 +27,10 @@ struct PairOutcome {
   std::string error;          // when !ok: which model failed, or the matcher's error
   bool scored = false;        // both models have ground truth
   eval::ScoredPair scored_pair;
-  std::vector<eval::LevelStats> levels;
+  std::vector<LevelStatistics> levels;  // the pair file's levels
   std::string fingerprint;    // inputs that determine the pair file (for --resume)
-  std::string pair_json;      // the pair file's text (deterministic: no timings)
+  // The pair file (deterministic: no timings); released once written.
+  std::optional<eval::PairFile> file;
   double match_seconds = 0.0;
   std::int64_t electors = 0;
   bool truncated = false;
@@ -40,22 +43,19 @@ struct PairOutcome {
 [[nodiscard]] std::string pair_fingerprint(const PreparedModel& a, const PreparedModel& b,
                                            const RunConfig& config);
 
+// Matches the pair and makes its pair file; the outcome's figures are read from that file, as
+// for a resumed pair, so that both give the same totals.
 [[nodiscard]] PairOutcome match_pair(int sequence, const PreparedModel& a, const PreparedModel& b,
                                      const RunConfig& config);
 
-// Rebuilds an outcome from a pair file written by an earlier run (for --resume). Returns false
-// when the file is absent, unreadable, or its fingerprint differs.
+// The outcome a pair file stands for (without the file itself).
+[[nodiscard]] PairOutcome pair_outcome(int sequence, const eval::PairFile& file);
+
+// Rebuilds an outcome from a pair file written by an earlier run (for --resume and merge).
+// Returns false when the file is absent, unreadable, edited or its fingerprint differs.
 [[nodiscard]] bool load_pair_outcome(const std::string& path, const std::string& fingerprint,
                                      int sequence, PairOutcome& outcome);
 
 [[nodiscard]] std::string pair_file_name(const std::string& a, const std::string& b);
-
-// "correct", "wrong" or "not_judged", as pair files and collection.json write a verdict.
-[[nodiscard]] const char* verdict_name(eval::Verdict verdict);
-// The verdict verdict_name wrote; throws std::runtime_error for another name.
-[[nodiscard]] eval::Verdict verdict_from_name(const std::string& name);
-
-// Counts and their ratios (null when a denominator is 0), as pair files and summaries hold them.
-[[nodiscard]] nlohmann::json counts_json(const eval::MatchCounts& counts);
 
 }  // namespace evbatch::pipeline
