@@ -12,7 +12,7 @@
 
 #include "bench_registry.h"
 #include "evbatch/core/electors_search.h"
-#include "evbatch/core/match_shapes.h"
+#include "evbatch/core/match_feature_graphs.h"
 #include "evbatch/core/voting.h"
 #include "heap_tracker.h"
 #include "synthetic_pairs.h"

@@ -12,7 +12,7 @@ set(EVBATCH_CORE_SOURCES
   src/electors_search_breadth_first.cpp
   src/voting.cpp
   src/assignment_baseline.cpp
-  src/match_shapes.cpp
+  src/match_feature_graphs.cpp
   src/refine_siblings.cpp
   src/resolve_mirror_flips.cpp
   src/terminal_chirality.cpp

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <string>
+#include <utility>
 
 #include "evbatch/core/pruning_tests.h"
 
@@ -63,8 +65,19 @@ std::vector<int> hungarian_assignment(const std::vector<std::vector<double>>& co
   return column_of;
 }
 
+void AssignmentBaselineOptions::validate() const {
+  for (const auto& [name, value] : {std::pair<const char*, double>{"radius_weight", radius_weight},
+                                    {"profile_weight", profile_weight},
+                                    {"epsilon_c", epsilon_c}}) {
+    if (!(std::isfinite(value) && value >= 0.0)) {
+      throw std::invalid_argument(std::string("assignment: ") + name + " must be finite and >= 0");
+    }
+  }
+}
+
 AssignmentBaselineResult assignment_baseline(const FeatureGraph& P, const FeatureGraph& Q,
                                              const AssignmentBaselineOptions& options) {
+  options.validate();
   P.validate();
   Q.validate();
   const int np = P.size(), nq = Q.size();

@@ -493,7 +493,8 @@ class DepthFirstSearch {
 
 }  // namespace
 
-void validate_search_options(const ElectorsSearchOptions& options) {
+void ElectorsSearchOptions::validate() const {
+  const ElectorsSearchOptions& options = *this;
   if (options.t4_pair_count < 3) throw std::invalid_argument("t4_pair_count (d) must be >= 3");
   if (options.t4_from_level < options.t4_pair_count + 1) {
     throw std::invalid_argument("t4_from_level must be >= t4_pair_count + 1");

@@ -13,7 +13,6 @@ double seconds_since(std::chrono::steady_clock::time_point start) {
 }
 // target <- w target + (1 - w) |x_i - x_j| (see FeatureGraphOptions::geodesic_weight).
 void blend_with_euclidean(Eigen::MatrixXd& target, const Eigen::Matrix3Xd& x, double w) {
-  if (!(w >= 0.0 && w <= 1.0)) throw std::invalid_argument("geodesic_weight must be in [0, 1]");
   if (w == 1.0) return;
   for (Eigen::Index i = 0; i < x.cols(); ++i) {
     for (Eigen::Index j = 0; j < x.cols(); ++j) {
@@ -22,6 +21,14 @@ void blend_with_euclidean(Eigen::MatrixXd& target, const Eigen::Matrix3Xd& x, do
   }
 }
 }  // namespace
+
+void FeatureGraphOptions::validate() const {
+  if (!(geodesic_weight >= 0.0 && geodesic_weight <= 1.0)) {
+    throw std::invalid_argument("features: geodesic_weight must be in [0, 1]");
+  }
+  mds.validate();
+  chirality.validate();
+}
 
 void FeatureGraph::validate() const {
   const int f = size();
@@ -54,6 +61,7 @@ void FeatureGraph::validate() const {
 
 FeatureGraphResult build_feature_graph(const SkeletonGraph& skeleton,
                                        const FeatureGraphOptions& options) {
+  options.validate();
   FeatureGraphResult result;
   auto start = std::chrono::steady_clock::now();
   const SkeletonDescriptors descriptors = compute_skeleton_descriptors(skeleton, options.descriptors);

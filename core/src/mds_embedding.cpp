@@ -21,6 +21,13 @@ double raw_stress(const Eigen::Matrix3Xd& x, const Eigen::MatrixXd& delta) {
 
 }  // namespace
 
+void MdsOptions::validate() const {
+  if (max_iterations < 0) throw std::invalid_argument("mds: max_iterations must be >= 0");
+  if (!(std::isfinite(relative_stress_tolerance) && relative_stress_tolerance >= 0.0)) {
+    throw std::invalid_argument("mds: relative_stress_tolerance must be finite and >= 0");
+  }
+}
+
 MdsResult mds_embedding(const Eigen::MatrixXd& target_distance, const Eigen::Matrix3Xd& initial,
                         const MdsOptions& options) {
   const Eigen::Index n = initial.cols();
@@ -30,7 +37,7 @@ MdsResult mds_embedding(const Eigen::MatrixXd& target_distance, const Eigen::Mat
   if (!target_distance.allFinite() || !initial.allFinite()) {
     throw std::invalid_argument("mds_embedding: non-finite distances or positions");
   }
-  if (options.max_iterations < 0) throw std::invalid_argument("mds_embedding: max_iterations < 0");
+  options.validate();
   MdsResult result;
   double delta_squared = 0.0;
   for (Eigen::Index j = 1; j < n; ++j) {

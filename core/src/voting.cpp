@@ -8,9 +8,14 @@
 
 namespace evbatch {
 
+void VotingOptions::validate() const {
+  if (min_votes < 0) throw std::invalid_argument("voting: min_votes must be >= 0");
+}
+
 VotingResult select_by_votes(const FeatureGraph& P, const FeatureGraph& Q,
                              const std::vector<std::int64_t>& votes, const VotingOptions& options) {
   const auto start = std::chrono::steady_clock::now();
+  options.validate();
   const int np = P.size(), nq = Q.size();
   if (votes.size() != static_cast<std::size_t>(np) * nq) {
     throw std::invalid_argument("select_by_votes: vote table must have |P| x |Q| entries");

@@ -22,6 +22,12 @@ struct Candidate {
 
 }  // namespace
 
+void LabellingOptions::validate() const {
+  if (!(std::isfinite(tau) && tau > 0.0)) {
+    throw std::invalid_argument("labelling: tau must be finite and > 0, got " + format_fixed(tau, 6));
+  }
+}
+
 LabellingResult label_feature_nodes_with_diagnostics(
     const std::vector<Eigen::Vector3d>& feature_positions,
     const std::vector<FeatureKind>& feature_kinds, const LandmarkSet& landmarks,
@@ -35,8 +41,7 @@ LabellingResult label_feature_nodes_with_diagnostics(
               "\" but " + std::to_string(landmark_points.size()) + " landmark points");
   require(std::isfinite(bbox_diagonal) && bbox_diagonal > 0.0,
           "bounding-box diagonal must be finite and > 0, got " + format_fixed(bbox_diagonal, 6));
-  require(std::isfinite(options.tau) && options.tau >= 0.0,
-          "tau must be finite and >= 0, got " + format_fixed(options.tau, 6));
+  options.validate();
   for (std::size_t f = 0; f < feature_positions.size(); ++f) {
     require(feature_positions[f].allFinite(),
             "feature " + std::to_string(f) + " has a non-finite position");

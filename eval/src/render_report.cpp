@@ -36,15 +36,19 @@ std::map<std::string, CollectionEntry> collection_pairs_of(CollectionFile collec
   return out;
 }
 
-ReportResult render_report(const RunView& view, const ReportMeshProvider& mesh_for_model,
-                           const ReportOptions& options) {
-  const auto start = std::chrono::steady_clock::now();
-  if (options.silhouette_resolution < 1 || options.heatmap_tile_models < 1 ||
-      options.heatmap_overview_cells < 1) {
+void ReportOptions::validate() const {
+  if (silhouette_resolution < 1 || heatmap_tile_models < 1 || heatmap_overview_cells < 1) {
     throw std::invalid_argument(
         "render_report: silhouette_resolution, heatmap_tile_models and "
         "heatmap_overview_cells must be positive");
   }
+  if (vote_tooltip_cells < 0) throw std::invalid_argument("render_report: vote_tooltip_cells must be >= 0");
+}
+
+ReportResult render_report(const RunView& view, const ReportMeshProvider& mesh_for_model,
+                           const ReportOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  options.validate();
   ReportResult result;
   const fs::path models_path = "models.json";
   const Summary& summary = view.summary;

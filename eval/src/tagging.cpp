@@ -8,9 +8,16 @@
 
 namespace evbatch::eval {
 
+void TaggingOptions::validate() const {
+  if (!(min_majority_fraction >= 0.0 && min_majority_fraction <= 1.0)) {
+    throw std::invalid_argument("tagging: min_majority_fraction must be in [0, 1]");
+  }
+}
+
 TaggingResult tag_features(int feature_count,
                            const std::vector<std::vector<std::string>>& training_tags,
                            const TaggingOptions& options) {
+  options.validate();
   if (feature_count < 0)
     throw std::invalid_argument("tagging.h tag_features: negative feature count");
   for (std::size_t t = 0; t < training_tags.size(); ++t) {

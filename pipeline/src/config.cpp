@@ -213,7 +213,15 @@ RunConfig parse_config(const json& j, const std::string& source, const std::stri
     }
   }
   if (j.contains("skeleton")) read_options(j["skeleton"], source, "/skeleton", config.skeleton);
-  if (j.contains("matching")) read_options(j["matching"], source, "/matching", config.matching);
+  if (j.contains("matching")) {
+    read_options(j["matching"], source, "/matching", config.matching);
+    // The assignment baseline keeps the search's T1 bound unless the config sets its own.
+    const json& m = j["matching"];
+    if (m.is_object() && m.contains("search") && m["search"].contains("epsilon_c") &&
+        !(m.contains("assignment") && m["assignment"].contains("epsilon_c"))) {
+      config.matching.assignment.epsilon_c = config.matching.search.epsilon_c;
+    }
+  }
   // Out-of-range extraction options would fail every model one by one, and search options every
   // pair: say so once, up front.
   validated(source, "/skeleton", [&] { config.skeleton.validate(); });
@@ -223,7 +231,7 @@ RunConfig parse_config(const json& j, const std::string& source, const std::stri
             ErrorPath::kStruct);
   validated(source, "/skeleton/display", [&] { config.skeleton.extraction.display.validate(); },
             ErrorPath::kStruct);
-  validated(source, "/matching/search", [&] { validate_search_options(config.matching.search); },
+  validated(source, "/matching/search", [&] { config.matching.search.validate(); },
             ErrorPath::kStruct);
   validated(source, "/matching/adaptive", [&] { config.matching.adaptive.validate(); },
             ErrorPath::kStruct);
@@ -232,9 +240,14 @@ RunConfig parse_config(const json& j, const std::string& source, const std::stri
   validated(source, "/skeleton/simplify", [&] { config.skeleton.simplify.validate(); });
   validated(source, "/skeleton/features/chirality",
             [&] { config.skeleton.features.chirality.validate(); });
+  validated(source, "/skeleton/features/mds", [&] { config.skeleton.features.mds.validate(); });
+  validated(source, "/skeleton/features", [&] { config.skeleton.features.validate(); });
+  validated(source, "/matching/voting", [&] { config.matching.voting.validate(); });
+  validated(source, "/matching/assignment", [&] { config.matching.assignment.validate(); });
   if (j.contains("collection")) read_options(j["collection"], source, "/collection", config.collection);
   validated(source, "/collection", [&] { config.collection.consistency.validate(); });
   if (j.contains("eval")) read_options(j["eval"], source, "/eval", config.eval);
+  validated(source, "/eval", [&] { config.eval.validate(); });
   if (j.contains("report")) read_options(j["report"], source, "/report", config.report);
   return config;
 }

@@ -10,7 +10,7 @@
 
 #include "evbatch/pipeline/read_regular_file.h"
 
-namespace evbatch {
+namespace evbatch::pipeline {
 namespace {
 
 std::string to_hex(XXH128_hash_t hash) {
@@ -88,4 +88,4 @@ ContentHasher& ContentHasher::update_file(const std::string& path, std::uint64_t
 
 std::string ContentHasher::hex() const { return to_hex(XXH3_128bits_digest(state_->xxh)); }
 
-}  // namespace evbatch
+}  // namespace evbatch::pipeline

@@ -185,7 +185,7 @@ void describe(V& v, CollectionStageOptions& o) {
   v("max_third_models", o.consistency.max_third_models);
 }
 template <class V>
-void describe(V& v, EvalStageOptions& o) {
+void describe(V& v, eval::LabellingOptions& o) {
   v("tau", o.tau);
 }
 
@@ -316,9 +316,8 @@ void read_options(const json& j, const std::string& source, const std::string& p
   // required_pairs are per model pair, not per run: not a config field (see `evbatch match`).
 }
 void read_options(const json& j, const std::string& source, const std::string& path,
-                  EvalStageOptions& options) {
+                  eval::LabellingOptions& options) {
   read_any(j, source, path, options);
-  if (!(options.tau > 0.0)) throw ConfigError(source, path + "/tau", "must be > 0");
 }
 
 void read_options(const json& j, const std::string& source, const std::string& path,
@@ -341,7 +340,7 @@ json options_to_json(const ReportStageOptions& options) { return write_any(optio
 json options_to_json(const CollectionStageOptions& options) { return write_any(options); }
 json options_to_json(const mesh::SkeletonExtractionOptions& options) { return write_any(options); }
 json options_to_json(const MatchingOptions& options) { return write_any(options); }
-json options_to_json(const EvalStageOptions& options) { return write_any(options); }
+json options_to_json(const eval::LabellingOptions& options) { return write_any(options); }
 
 void SkeletonStageOptions::validate() const {
   auto positive = [](double value, const char* name) {

@@ -3,7 +3,7 @@
 #include <chrono>
 #include <filesystem>
 
-#include "evbatch/core/match_shapes.h"
+#include "evbatch/core/match_feature_graphs.h"
 #include "evbatch/eval/score_pair.h"
 #include "evbatch/pipeline/content_hash.h"
 #include "evbatch/pipeline/file_util.h"

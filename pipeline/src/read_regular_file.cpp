@@ -7,7 +7,7 @@
 #include <cerrno>
 #include <vector>
 
-namespace evbatch {
+namespace evbatch::pipeline {
 
 RegularFileRead read_regular_file(const std::string& path, std::uint64_t max_bytes,
                                   const std::function<void(std::string_view)>& sink) {
@@ -54,4 +54,4 @@ RegularFileRead read_regular_file(const std::string& path, std::uint64_t max_byt
   return result;
 }
 
-}  // namespace evbatch
+}  // namespace evbatch::pipeline

@@ -20,7 +20,7 @@
 #include "evbatch/pipeline/content_hash.h"
 #include "evbatch/pipeline/read_regular_file.h"
 
-namespace evbatch {
+namespace evbatch::pipeline {
 namespace {
 
 namespace fs = std::filesystem;
@@ -285,4 +285,4 @@ SkeletonCache::SweepResult SkeletonCache::sweep_temporaries() const {
   return result;
 }
 
-}  // namespace evbatch
+}  // namespace evbatch::pipeline

@@ -7,7 +7,7 @@
 #include <stdexcept>
 #include <system_error>
 
-namespace evbatch {
+namespace evbatch::pipeline {
 namespace {
 
 using nlohmann::json;
@@ -288,4 +288,4 @@ json feature_graph_to_json(const SkeletonGraph& graph, const FeatureNodes& featu
           {"features", std::move(list)}};
 }
 
-}  // namespace evbatch
+}  // namespace evbatch::pipeline

@@ -7,7 +7,7 @@
 #include <string>
 
 #include "evbatch/core/feature_graph.h"
-#include "evbatch/core/match_shapes.h"
+#include "evbatch/core/match_feature_graphs.h"
 #include "synthetic_skeleton.h"
 
 namespace evbatch {

@@ -5,7 +5,7 @@
 #include <Eigen/Geometry>
 #include <map>
 
-#include "evbatch/core/match_shapes.h"
+#include "evbatch/core/match_feature_graphs.h"
 #include "synthetic_skeleton.h"
 #include "test_graphs.h"
 
@@ -206,7 +206,7 @@ TEST(ElectorsSearch, MirrorVetoSilencesMirrorImageElectors) {
   }
   ElectorsSearchOptions bad;
   bad.mirror_veto = std::numeric_limits<double>::infinity();
-  EXPECT_THROW(validate_search_options(bad), std::invalid_argument);
+  EXPECT_THROW(bad.validate(), std::invalid_argument);
 }
 
 TEST(ElectorsSearch, DepthFirstEqualsBreadthFirstWithRequiredJunctionPairs) {

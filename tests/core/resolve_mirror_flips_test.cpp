@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "evbatch/core/feature_graph.h"
-#include "evbatch/core/match_shapes.h"
+#include "evbatch/core/match_feature_graphs.h"
 #include "synthetic_skeleton.h"
 #include "test_graphs.h"
 

@@ -1,4 +1,4 @@
-// Fuzzes the skeleton cache's entry loader (evbatch::SkeletonCache::load) and the first steps of
+// Fuzzes the skeleton cache's entry loader (evbatch::pipeline::SkeletonCache::load) and the first steps of
 // what the pipeline does with a hit (take_payload in model_stage.cpp: parse the payload, check its
 // format and version, read its "skeleton" with skeleton_from_json). Each input is used twice:
 //   1. as the raw bytes of an entry file: load() must not throw, a corrupt entry must say why,
@@ -22,7 +22,7 @@
 
 namespace {
 
-using evbatch::SkeletonCache;
+using evbatch::pipeline::SkeletonCache;
 using evbatch::fuzz::invariant_failed;
 
 constexpr const char* kKey = evbatch::fuzz::kCacheKey;
@@ -34,7 +34,7 @@ void read_payload(const std::string& text, const std::string& source) {
       payload.value("version", 0) != evbatch::pipeline::kExtractionPayloadVersion) {
     throw std::runtime_error(source + ": not an evbatch skeleton extraction payload");
   }
-  (void)evbatch::skeleton_from_json(payload.at("skeleton"), source);
+  (void)evbatch::pipeline::skeleton_from_json(payload.at("skeleton"), source);
 }
 
 }  // namespace

@@ -1,4 +1,4 @@
-// Fuzzes the skeleton JSON reader (evbatch::skeleton_from_json on nlohmann::json::parse of the
+// Fuzzes the skeleton JSON reader (evbatch::pipeline::skeleton_from_json on nlohmann::json::parse of the
 // input, as the pipeline reads skeleton files and cache payloads). A thrown std::exception is a
 // rejection (fine). An accepted skeleton must be a valid graph that the writers accept and that
 // round-trips exactly: skeleton_to_json, read again, gives the same graph and the same bytes.
@@ -34,7 +34,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   evbatch::SkeletonGraph graph;
   try {
     const nlohmann::json document = nlohmann::json::parse(data, data + size);
-    graph = evbatch::skeleton_from_json(document, "fuzz.skel.json");
+    graph = evbatch::pipeline::skeleton_from_json(document, "fuzz.skel.json");
   } catch (const std::exception&) {
     return 0;
   }
@@ -45,20 +45,20 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   }
   nlohmann::json written;
   try {
-    written = evbatch::skeleton_to_json(graph);
-    (void)evbatch::skeleton_to_obj(graph);
+    written = evbatch::pipeline::skeleton_to_json(graph);
+    (void)evbatch::pipeline::skeleton_to_obj(graph);
   } catch (const std::exception& e) {
     invariant_failed(std::string("the writers reject an accepted graph: ") + e.what());
   }
   const std::string bytes = written.dump();
   evbatch::SkeletonGraph reread;
   try {
-    reread = evbatch::skeleton_from_json(nlohmann::json::parse(bytes), "written");
+    reread = evbatch::pipeline::skeleton_from_json(nlohmann::json::parse(bytes), "written");
   } catch (const std::exception& e) {
     invariant_failed(std::string("the reader rejects the writer's JSON: ") + e.what());
   }
   if (!same_graph(graph, reread)) invariant_failed("round trip changed the graph");
-  if (evbatch::skeleton_to_json(reread).dump() != bytes) {
+  if (evbatch::pipeline::skeleton_to_json(reread).dump() != bytes) {
     invariant_failed("round trip changed the bytes");
   }
   return 0;

@@ -176,7 +176,7 @@ evbatch::SkeletonGraph y_skeleton(bool with_vertices) {
 json extraction_payload(const evbatch::SkeletonGraph& graph) {
   return {{"format", "evbatch.skeleton_extraction"},
           {"version", evbatch::pipeline::kExtractionPayloadVersion},
-          {"skeleton", evbatch::skeleton_to_json(graph)},
+          {"skeleton", evbatch::pipeline::skeleton_to_json(graph)},
           {"input_check", {{"vertices", 6}, {"triangles", 8}, {"bbox_diagonal", 2.5}}},
           {"wrapped", false}};
 }
@@ -261,17 +261,17 @@ int main(int argc, char** argv) {
   write(out / "config" / "globbed.json", globbed.dump(1));
 
   const fs::path skeletons = out / "skeleton_json";
-  write(skeletons / "y.json", evbatch::skeleton_to_json(y_skeleton(true)).dump());
-  write(skeletons / "y_no_vertices.json", evbatch::skeleton_to_json(y_skeleton(false)).dump(2));
+  write(skeletons / "y.json", evbatch::pipeline::skeleton_to_json(y_skeleton(true)).dump());
+  write(skeletons / "y_no_vertices.json", evbatch::pipeline::skeleton_to_json(y_skeleton(false)).dump(2));
   evbatch::SkeletonGraph single;
   single.nodes.resize(1);
-  write(skeletons / "single_node.json", evbatch::skeleton_to_json(single).dump());
+  write(skeletons / "single_node.json", evbatch::pipeline::skeleton_to_json(single).dump());
 
   // Cache entries exactly as store() writes them, and bare payloads.
   const fs::path caches = out / "skeleton_cache";
   const fs::path scratch = out / ".cache-scratch";
   {
-    const evbatch::SkeletonCache cache(scratch.string(), {.sync_to_disk = false});
+    const evbatch::pipeline::SkeletonCache cache(scratch.string(), {.sync_to_disk = false});
     const std::string key = evbatch::fuzz::kCacheKey;
     int n = 0;
     for (const bool with_vertices : {true, false}) {

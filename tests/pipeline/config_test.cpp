@@ -141,7 +141,7 @@ TEST_F(ConfigTest, DefaultsWhenOptionalMembersAreAbsent) {
   EXPECT_EQ(config.models[0].model_class, "default");
   EXPECT_EQ(options_to_json(config.skeleton), options_to_json(SkeletonStageOptions{}));
   EXPECT_EQ(options_to_json(config.matching), options_to_json(MatchingOptions{}));
-  EXPECT_EQ(options_to_json(config.eval), options_to_json(EvalStageOptions{}));
+  EXPECT_EQ(options_to_json(config.eval), options_to_json(eval::LabellingOptions{}));
 }
 
 TEST_F(ConfigTest, GlobFormWithStemLandmarks) {
@@ -245,6 +245,31 @@ TEST_F(ConfigTest, OutOfRangeSearchOptionsAreConfigErrors) {
   // In range: loads.
   (void)load_config(
       write_config(config_with(kTwoModels, R"(, "matching": {"search": {"t4_lanes": 8}})")));
+}
+
+// Every options struct's validate() runs at load, its error at the field's JSON path.
+TEST_F(ConfigTest, EveryStagesOptionsAreValidatedAtLoad) {
+  expect_error(config_with(kTwoModels, R"(, "matching": {"voting": {"min_votes": -1}})"),
+               "/matching/voting/min_votes", "must be >= 0");
+  expect_error(config_with(kTwoModels, R"(, "matching": {"assignment": {"radius_weight": -2}})"),
+               "/matching/assignment/radius_weight", "finite and >= 0");
+  expect_error(config_with(kTwoModels, R"(, "skeleton": {"features": {"geodesic_weight": 2}})"),
+               "/skeleton/features/geodesic_weight", "in [0, 1]");
+  expect_error(config_with(kTwoModels, R"(, "skeleton": {"features": {"mds": {"max_iterations": -1}}})"),
+               "/skeleton/features/mds/max_iterations", "must be >= 0");
+  expect_error(config_with(kTwoModels, R"(, "eval": {"tau": -0.5})"), "/eval/tau", "finite and > 0");
+}
+
+// The assignment baseline keeps the search's eps_C unless the config gives it its own.
+TEST_F(ConfigTest, AssignmentFollowsTheSearchsEpsilonC) {
+  const RunConfig follows = load_config(
+      write_config(config_with(kTwoModels, R"(, "matching": {"search": {"epsilon_c": 0.3}})")));
+  EXPECT_DOUBLE_EQ(follows.matching.assignment.epsilon_c, 0.3);
+  const RunConfig own = load_config(write_config(config_with(
+      kTwoModels, R"(, "matching": {"search": {"epsilon_c": 0.3}, "assignment": {"epsilon_c": 0.7}})")));
+  EXPECT_DOUBLE_EQ(own.matching.assignment.epsilon_c, 0.7);
+  const RunConfig defaults = load_config(write_config(config_with(kTwoModels)));
+  EXPECT_DOUBLE_EQ(defaults.matching.assignment.epsilon_c, defaults.matching.search.epsilon_c);
 }
 
 TEST_F(ConfigTest, WrongType) {

@@ -10,7 +10,7 @@
 #include <stdexcept>
 #include <string>
 
-namespace evbatch {
+namespace evbatch::pipeline {
 namespace {
 
 // Independent formatting of the library's raw 128-bit value: high 64 bits first.
@@ -99,4 +99,4 @@ TEST(ContentHasher, UnreadableFileThrowsNamingIt) {
 }
 
 }  // namespace
-}  // namespace evbatch
+}  // namespace evbatch::pipeline

@@ -59,7 +59,7 @@ void expect_round_trip(const std::string& name) {
 
 TEST(OptionsJson, SkeletonStageRoundTrip) { expect_round_trip<SkeletonStageOptions>("skeleton"); }
 TEST(OptionsJson, MatchingRoundTrip) { expect_round_trip<MatchingOptions>("matching"); }
-TEST(OptionsJson, EvalRoundTrip) { expect_round_trip<EvalStageOptions>("eval"); }
+TEST(OptionsJson, EvalRoundTrip) { expect_round_trip<eval::LabellingOptions>("eval"); }
 
 TEST(OptionsJson, ExtractionOptionsMatchTheStageOptionsSubset) {
   SkeletonStageOptions stage;
@@ -103,7 +103,7 @@ TEST(OptionsJson, DefaultsAppearInTheJson) {
   EXPECT_EQ(m.at("run_best_elector").get<bool>(), matching.run_best_elector);
   EXPECT_EQ(m.at("run_assignment").get<bool>(), matching.run_assignment);
 
-  const EvalStageOptions eval;
+  const eval::LabellingOptions eval;
   EXPECT_EQ(options_to_json(eval).at("tau").get<double>(), eval.tau);
 }
 
@@ -158,9 +158,11 @@ TEST(OptionsJson, ErrorsNameTheJsonPath) {
   expect_error(json::parse(R"({"search": 3})"), "/matching/search", "object");
   expect_error(json::parse(R"([])"), "/matching", "object");
 
-  EvalStageOptions eval;
-  EXPECT_THROW(read_options(json::parse(R"({"tau": 0})"), "cfg.json", "/eval", eval), ConfigError);
-  EXPECT_THROW(read_options(json::parse(R"({"tau": -1})"), "cfg.json", "/eval", eval), ConfigError);
+  // The binding checks types; ranges are the struct's validate() (the config calls it).
+  eval::LabellingOptions eval;
+  read_options(json::parse(R"({"tau": 0})"), "cfg.json", "/eval", eval);
+  EXPECT_THROW(eval.validate(), std::invalid_argument);
+  EXPECT_THROW(read_options(json::parse(R"({"tau": "x"})"), "cfg.json", "/eval", eval), ConfigError);
 }
 
 }  // namespace

@@ -15,7 +15,7 @@
 
 #include "evbatch/pipeline/content_hash.h"
 
-namespace evbatch {
+namespace evbatch::pipeline {
 namespace {
 
 namespace fs = std::filesystem;
@@ -315,4 +315,4 @@ TEST_F(SkeletonCacheTest, AReadOnlyCacheNeverWrites) {
 }
 
 }  // namespace
-}  // namespace evbatch
+}  // namespace evbatch::pipeline

@@ -8,7 +8,7 @@
 #include <stdexcept>
 #include <string>
 
-namespace evbatch {
+namespace evbatch::pipeline {
 namespace {
 
 using nlohmann::json;
@@ -210,4 +210,4 @@ TEST(FeatureGraphJson, ListsEveryFeatureWithNodeData) {
 }
 
 }  // namespace
-}  // namespace evbatch
+}  // namespace evbatch::pipeline

@@ -51,7 +51,7 @@ inline void validate_search_inputs(const FeatureGraph& P, const FeatureGraph& Q,
                                    const std::vector<std::uint8_t>* correct_pairs) {
   P.validate();
   Q.validate();
-  validate_search_options(options);
+  options.validate();
   if (correct_pairs != nullptr &&
       correct_pairs->size() != static_cast<std::size_t>(P.size()) * Q.size()) {
     throw std::invalid_argument("correct-pair mask must have |P| x |Q| entries");

@@ -5,7 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
-#include "evbatch/core/match_shapes.h"
+#include "evbatch/core/match_feature_graphs.h"
 #include "evbatch/pipeline/file_util.h"
 
 namespace evbatch::pipeline::commands {

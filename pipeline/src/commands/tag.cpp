@@ -12,7 +12,7 @@
 #include <stdexcept>
 
 #include "commands.h"
-#include "evbatch/core/match_shapes.h"
+#include "evbatch/core/match_feature_graphs.h"
 #include "evbatch/eval/method.h"
 #include "evbatch/eval/tag_leave_one_out.h"
 #include "evbatch/eval/tagging.h"

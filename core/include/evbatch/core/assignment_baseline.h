@@ -15,8 +15,14 @@ struct AssignmentBaselineOptions {
   // absolute difference of the sorted normalised path lengths to the other features.
   double radius_weight = 1.0;
   double profile_weight = 1.0;
-  double epsilon_c = 0.5;     // pairs failing T1 (eps_C) are not returned
+  // Pairs failing T1 (eps_C) are not returned. A run config that sets matching.search.epsilon_c
+  // and not this sets this to the same value, so the baseline keeps the method's T1.
+  double epsilon_c = 0.5;
   bool allow_mixed_pairs = false;  // junction-terminal pairs may be assigned
+
+  // Throws std::invalid_argument ("assignment: <field> ...") unless the weights and eps_C are
+  // finite and >= 0.
+  void validate() const;
 };
 
 struct AssignmentBaselineResult {

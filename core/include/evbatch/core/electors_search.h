@@ -65,6 +65,10 @@ struct ElectorsSearchOptions {
   // Also find the elector with the largest summed score (the paper's "straightforward
   // solution", §5): a second identical pass over the tree.
   bool find_best_elector = false;
+
+  // Throws std::invalid_argument naming the first option out of its range (levels, d, lanes,
+  // vote power, epsilons); search_electors checks the same, plus what depends on the graphs.
+  void validate() const;
 };
 
 // The pruning tests of the cascade (§4.2), in the order a candidate meets them.
@@ -112,10 +116,6 @@ struct ElectorsSearchResult {
   std::int64_t best_elector_score = 0;
   double seconds = 0.0;
 };
-
-// Throws std::invalid_argument naming the first option out of its range (levels, d, lanes,
-// vote power, epsilons); search_electors checks the same, plus what depends on the graphs.
-void validate_search_options(const ElectorsSearchOptions& options);
 
 // correct_pairs (optional): |P| x |Q| mask, 1 where (p, q) is a ground-truth pair, for the
 // per-level correctness statistics only; it never influences the search.

@@ -12,6 +12,15 @@
 
 namespace evbatch {
 
+// A candidate correspondence between a feature of one model and a feature of the other.
+struct FeaturePair {
+  int p = -1;  // feature index in the first model (P-hat)
+  int q = -1;  // feature index in the second model (Q-hat)
+  friend bool operator==(const FeaturePair& a, const FeaturePair& b) {
+    return a.p == b.p && a.q == b.q;
+  }
+};
+
 struct FeatureGraph {
   std::vector<FeatureKind> kind;     // feature index -> kind; junctions first
   int junction_count = 0;
@@ -53,6 +62,10 @@ struct FeatureGraphOptions {
   // 0.5 measured best on both halves of SMAL_r and on the zoo (README ablation).
   double geodesic_weight = 0.5;
   TerminalChiralityOptions chirality;  // the terminals' handedness (resolve_mirror_flips)
+
+  // Throws std::invalid_argument ("features: <field> ..." or the sub-struct's message) for
+  // geodesic_weight outside [0, 1] or a bad mds / chirality option.
+  void validate() const;
 };
 
 struct FeatureGraphResult {

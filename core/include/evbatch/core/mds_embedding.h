@@ -14,6 +14,10 @@ struct MdsOptions {
   // Divide the embedding by the largest target distance so that models of different size embed
   // at the same scale (a horse and a cat otherwise never pass T4). Unitless afterwards.
   bool normalise_size = true;
+
+  // Throws std::invalid_argument ("mds: <field> ...") for a negative iteration cap or a
+  // tolerance that is not finite and >= 0.
+  void validate() const;
 };
 
 struct MdsResult {

@@ -11,14 +11,6 @@
 
 namespace evbatch {
 
-struct FeaturePair {
-  int p = -1;  // feature index in the first model (P-hat)
-  int q = -1;  // feature index in the second model (Q-hat)
-  friend bool operator==(const FeaturePair& a, const FeaturePair& b) {
-    return a.p == b.p && a.q == b.q;
-  }
-};
-
 // |a - b| / ((a + b) / 2); 0 when both are 0 (equal values never differ).
 [[nodiscard]] double relative_difference(double a, double b);
 

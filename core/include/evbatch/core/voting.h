@@ -28,6 +28,9 @@ struct VotingOptions {
   // pair (the T3 rule). Off leaves only the 1-1 condition.
   bool topology_check = true;
   std::int64_t min_votes = 1;  // pairs with fewer votes are never returned (0 votes: never)
+
+  // Throws std::invalid_argument ("voting: <field> ...") for a negative min_votes.
+  void validate() const;
 };
 
 struct VotingResult {

@@ -15,6 +15,9 @@ struct LabellingOptions {
   // Largest landmark-to-node distance that still labels, as a fraction of the mesh's bounding-box
   // diagonal (dimensionless; the dataset README's tau).
   double tau = 0.1;
+
+  // Throws std::invalid_argument ("labelling: tau ...") unless tau is finite and > 0.
+  void validate() const;
 };
 
 struct LabellingResult {

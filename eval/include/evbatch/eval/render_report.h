@@ -78,6 +78,10 @@ struct ReportOptions {
   bool write_pair_pages = true;
   // Vote matrices larger than this many cells are drawn without per-cell tooltips.
   int vote_tooltip_cells = 2500;
+
+  // Throws std::invalid_argument ("render_report: ...") unless the resolution, tile and
+  // overview sizes are positive and the tooltip limit is >= 0.
+  void validate() const;
 };
 
 struct ReportResult {

@@ -91,7 +91,7 @@ struct PairFile {
   std::int64_t tree_nodes = 0;
   bool truncated = false;
   std::string truncation_reason;
-  struct Search {  // the adaptive step that answered (core/match_shapes.h)
+  struct Search {  // the adaptive step that answered (core/match_feature_graphs.h)
     int step = 0;
     double epsilon_c = 0.0, epsilon_rd = 0.0;
     int elector_min_level = 0;

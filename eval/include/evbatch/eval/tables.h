@@ -139,7 +139,7 @@ struct ConfidencePoint {
                                                const std::vector<double>& thresholds);
 
 // Pairs per answering search step (0 = the paper's bounds, then each relaxed step; see
-// core/match_shapes.h): columns step, pairs, share of all pairs.
+// core/match_feature_graphs.h): columns step, pairs, share of all pairs.
 [[nodiscard]] std::string search_step_table_markdown(const std::map<int, int>& pairs_per_step);
 [[nodiscard]] std::string search_step_table_csv(const std::map<int, int>& pairs_per_step);
 

@@ -16,6 +16,9 @@ struct TaggingOptions {
   // set's size in votes (§7: "if the majority tag is less than half of the size of the training
   // set, we mark the feature as uncertain"). Unmatched answers count in the size, not as votes.
   double min_majority_fraction = 0.5;
+
+  // Throws std::invalid_argument ("tagging: min_majority_fraction ...") outside [0, 1].
+  void validate() const;
 };
 
 struct FeatureTag {

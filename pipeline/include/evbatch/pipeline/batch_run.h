@@ -85,7 +85,7 @@ struct PairTotals {
   double match_seconds = 0.0;  // matching time of the pairs computed (not resumed)
   std::int64_t electors = 0;
   int truncated = 0;
-  std::map<int, int> search_steps;  // pairs per answering search step (match_shapes.h)
+  std::map<int, int> search_steps;  // pairs per answering search step (match_feature_graphs.h)
   void add(const PairOutcome& outcome);  // outcome.match_seconds < 0 marks a resumed pair
 };
 

@@ -36,7 +36,7 @@ struct RunConfig {
   // The collection stage after all pairs (core/collection_consistency.h); not part of a pair's
   // fingerprint: pair files hold each pair's own answer, the stage re-chooses from all of them.
   CollectionStageOptions collection;
-  EvalStageOptions eval;
+  eval::LabellingOptions eval;
   ReportStageOptions report;
 };
 

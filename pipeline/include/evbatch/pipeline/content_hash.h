@@ -9,7 +9,7 @@
 #include <string>
 #include <string_view>
 
-namespace evbatch {
+namespace evbatch::pipeline {
 
 // Number of hex digits in a content hash.
 inline constexpr std::size_t kContentHashHexLength = 32;
@@ -46,4 +46,4 @@ class ContentHasher {
   std::unique_ptr<State> state_;
 };
 
-}  // namespace evbatch
+}  // namespace evbatch::pipeline

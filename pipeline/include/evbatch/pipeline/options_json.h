@@ -9,7 +9,7 @@
 
 #include "evbatch/core/collection_consistency.h"
 #include "evbatch/core/feature_graph.h"
-#include "evbatch/core/match_shapes.h"
+#include "evbatch/core/match_feature_graphs.h"
 #include "evbatch/core/simplify_skeleton.h"
 #include "evbatch/eval/label_feature_nodes.h"
 #include "evbatch/mesh/extract_skeleton.h"
@@ -59,16 +59,13 @@ struct ReportStageOptions {
   bool pair_pages = true;  // one page per pair (off for very large runs: index and tiles only)
 };
 
-// The eval stage's options are the labelling's (eval/label_feature_nodes.h): tau.
-using EvalStageOptions = eval::LabellingOptions;
-
 // Reads `json` (an object) into `options`, starting from its current values.
 void read_options(const nlohmann::json& json, const std::string& source, const std::string& path,
                   SkeletonStageOptions& options);
 void read_options(const nlohmann::json& json, const std::string& source, const std::string& path,
                   MatchingOptions& options);
 void read_options(const nlohmann::json& json, const std::string& source, const std::string& path,
-                  EvalStageOptions& options);
+                  eval::LabellingOptions& options);
 void read_options(const nlohmann::json& json, const std::string& source, const std::string& path,
                   mesh::SkeletonExtractionOptions& options);
 void read_options(const nlohmann::json& json, const std::string& source, const std::string& path,
@@ -79,7 +76,7 @@ void read_options(const nlohmann::json& json, const std::string& source, const s
 [[nodiscard]] nlohmann::json options_to_json(const SkeletonStageOptions& options);
 [[nodiscard]] nlohmann::json options_to_json(const mesh::SkeletonExtractionOptions& options);
 [[nodiscard]] nlohmann::json options_to_json(const MatchingOptions& options);
-[[nodiscard]] nlohmann::json options_to_json(const EvalStageOptions& options);
+[[nodiscard]] nlohmann::json options_to_json(const eval::LabellingOptions& options);
 [[nodiscard]] nlohmann::json options_to_json(const ReportStageOptions& options);
 [[nodiscard]] nlohmann::json options_to_json(const CollectionStageOptions& options);
 

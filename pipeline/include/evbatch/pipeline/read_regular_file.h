@@ -9,7 +9,7 @@
 #include <string>
 #include <string_view>
 
-namespace evbatch {
+namespace evbatch::pipeline {
 
 struct RegularFileRead {
   enum Status {
@@ -30,4 +30,4 @@ struct RegularFileRead {
 [[nodiscard]] RegularFileRead read_regular_file(const std::string& path, std::uint64_t max_bytes,
                                                 const std::function<void(std::string_view)>& sink);
 
-}  // namespace evbatch
+}  // namespace evbatch::pipeline

@@ -12,7 +12,7 @@
 #include <string>
 #include <string_view>
 
-namespace evbatch {
+namespace evbatch::pipeline {
 
 // Version of the entry container (the header line above). Bump when the header changes.
 inline constexpr int kSkeletonCacheFormatVersion = 2;
@@ -79,4 +79,4 @@ class SkeletonCache {
   SkeletonCacheOptions options_;
 };
 
-}  // namespace evbatch
+}  // namespace evbatch::pipeline

@@ -15,7 +15,7 @@
 
 #include "evbatch/core/skeleton_graph.h"
 
-namespace evbatch {
+namespace evbatch::pipeline {
 
 inline constexpr const char* kSkeletonJsonFormat = "evbatch.skeleton";
 // Bump when the schema above changes (and include it in skeleton cache keys).
@@ -44,4 +44,4 @@ inline constexpr int kSkeletonJsonVersion = 1;
 [[nodiscard]] nlohmann::json feature_graph_to_json(const SkeletonGraph& graph,
                                                    const FeatureNodes& features);
 
-}  // namespace evbatch
+}  // namespace evbatch::pipeline

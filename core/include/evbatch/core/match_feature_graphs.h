@@ -46,6 +46,9 @@ struct MatchingOptions {
   // Also search with the models' roles swapped (Q to P) and add its votes, transposed: T3 and
   // T4 are not symmetric in the pair order, so each direction finds electors the other misses.
   bool symmetric = false;
+
+  // Every sub-struct's validate(); match_feature_graphs calls it.
+  void validate() const;
 };
 
 struct MatchResult {

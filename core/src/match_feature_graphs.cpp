@@ -1,4 +1,4 @@
-#include "evbatch/core/match_shapes.h"
+#include "evbatch/core/match_feature_graphs.h"
 
 #include <chrono>
 #include <cmath>
@@ -67,9 +67,19 @@ void AdaptiveSearchOptions::validate() const {
   }
 }
 
+void MatchingOptions::validate() const {
+  search.validate();
+  adaptive.validate();
+  voting.validate();
+  refine_siblings.validate();
+  mirror_flips.validate();
+  assignment.validate();
+}
+
 MatchResult match_feature_graphs(const FeatureGraph& P, const FeatureGraph& Q,
                                  const MatchingOptions& options,
                                  const std::vector<std::uint8_t>* correct_pairs) {
+  options.validate();
   MatchResult result;
   ElectorsSearchOptions search_options = options.search;
   search_options.find_best_elector = search_options.find_best_elector || options.run_best_elector;
@@ -78,7 +88,6 @@ MatchResult match_feature_graphs(const FeatureGraph& P, const FeatureGraph& Q,
   result.epsilon_rd_used = search_options.epsilon_rd;
   result.elector_min_level_used = search_options.elector_min_level;
   if (options.adaptive.enabled) {
-    options.adaptive.validate();
     const std::vector<double>& factors = options.adaptive.relax_factors;
     const int steps = static_cast<int>(factors.size()) + (options.adaptive.level3_fallback ? 1 : 0);
     double seconds = result.search.seconds;
