@@ -17,14 +17,9 @@ browser=${CHROMIUM:-chromium}
 [[ -f $page ]] || { echo "report-3d-check: $page missing" >&2; exit 1; }
 [[ $min_pixels =~ ^[0-9]+$ ]] || { echo "report-3d-check: MIN_PIXELS '$min_pixels' is not a number" >&2; exit 2; }
 command -v python3 >/dev/null || { echo "report-3d-check: python3 not found" >&2; exit 2; }
-if ! command -v "$browser" >/dev/null; then
-  if [[ $(id -u) -eq 0 ]]; then
-    DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends chromium fonts-dejavu-core
-  else
-    echo "report-3d-check: $browser not found (apt-get install chromium as root)" >&2
-    exit 2
-  fi
-fi
+# shellcheck source=lib/need-chromium.sh
+source "$(dirname "${BASH_SOURCE[0]}")/lib/need-chromium.sh"
+need_chromium report-3d-check "$browser"
 
 profile=$(mktemp -d)
 trap 'rm -rf "$profile"' EXIT

@@ -27,14 +27,9 @@ report="$run_dir/report"
 shots=${SCREENSHOT_DIR:-docs/report}
 browser=${CHROMIUM:-chromium}
 
-if ! command -v "$browser" >/dev/null; then
-  if [[ $(id -u) -eq 0 ]]; then
-    DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends chromium fonts-dejavu-core
-  else
-    echo "report-screenshots: $browser not found (apt-get install chromium as root)" >&2
-    exit 2
-  fi
-fi
+# shellcheck source=lib/need-chromium.sh
+source scripts/lib/need-chromium.sh  # the working directory is the repository root
+need_chromium report-screenshots "$browser"
 if [[ -z $page_file ]]; then
 [[ -f "$report/index.html" ]] || { echo "report-screenshots: $report/index.html missing" >&2; exit 1; }
 

@@ -10,13 +10,6 @@ namespace {
 
 using nlohmann::json;
 
-std::string compose_message(const std::string& source, const std::string& path,
-                            const std::string& message) {
-  std::string text = source + ": ";
-  if (!path.empty()) text += path + ": ";
-  return text + message;
-}
-
 // One reference token of a JSON pointer (RFC 6901): '~' is written "~0" and '/' "~1".
 std::string pointer_token(const std::string& text) {
   std::string token;
@@ -141,9 +134,16 @@ class StrictDomBuilder {
 
 }  // namespace
 
+std::string json_error_message(const std::string& source, const std::string& path,
+                               const std::string& problem) {
+  std::string text = source + ": ";
+  if (!path.empty()) text += path + ": ";
+  return text + problem;
+}
+
 JsonParseError::JsonParseError(Kind kind, const std::string& source, const std::string& path,
                                const std::string& message)
-    : std::runtime_error(compose_message(source, path, message)),
+    : std::runtime_error(json_error_message(source, path, message)),
       kind_(kind),
       source_(source),
       path_(path),

@@ -19,13 +19,6 @@ namespace {
 
 using nlohmann::json;
 
-std::string compose_message(const std::string& source, const std::string& json_path,
-                            const std::string& problem) {
-  std::string message = source + ": ";
-  if (!json_path.empty()) message += json_path + ": ";
-  return message + problem;
-}
-
 std::string in_quotes(const std::string& text) { return "\"" + text + "\""; }
 
 // JSON type names as a reader of the file would call them.
@@ -136,7 +129,7 @@ class Validator {
 
 GroundTruthError::GroundTruthError(const std::string& source, const std::string& json_path,
                                    const std::string& problem)
-    : std::runtime_error(compose_message(source, json_path, problem)),
+    : std::runtime_error(json_error_message(source, json_path, problem)),
       source_(source),
       json_path_(json_path),
       problem_(problem) {}

@@ -61,17 +61,7 @@ ReportResult render_report(const RunView& view, const ReportMeshProvider& mesh_f
   std::map<std::string, int> model_index;
   for (const ModelRecord& m : view.models) {
     Model model;
-    model.id = m.id;
-    model.model_class = m.model_class;
-    model.mesh = m.mesh;
-    model.ok = m.ok;
-    model.stage = m.stage;
-    model.reason = m.reason;
-    model.features = m.ok ? m.features : -1;
-    model.junctions = m.ok ? m.junctions : -1;
-    model.labelled = m.ok ? m.labelled_features : -1;
-    model.raw_nodes = m.ok ? m.raw_skeleton_nodes : -1;
-    model.ground_truth = m.ok && m.ground_truth;
+    static_cast<ModelRecord&>(model) = m;
     if (model_index.count(model.id))
       throw std::runtime_error(models_path.string() + ": duplicate model id " + model.id);
     model_index[model.id] = static_cast<int>(models.size());
@@ -387,12 +377,13 @@ ReportResult render_report(const RunView& view, const ReportMeshProvider& mesh_f
       "class=\"l\">status</th></tr>";
   for (const int i : heat.order) {
     const Model& m = models[i];
-    auto count = [](long long v) { return v >= 0 ? std::to_string(v) : std::string("&ndash;"); };
+    // A failed model has no figures.
+    auto count = [&](int v) { return m.ok ? std::to_string(v) : std::string("&ndash;"); };
     index += "<tr><td class=\"l\">" + html_escape(m.id) + "</td><td class=\"l\">" +
              html_escape(m.model_class) + "</td><td>" + count(m.features) + "</td><td>" +
              count(m.junctions) + "</td><td>" +
-             (m.ground_truth ? count(m.labelled) : std::string("no landmarks")) + "</td><td>" +
-             count(m.raw_nodes) + "</td><td class=\"l " +
+             (m.ok && m.ground_truth ? count(m.labelled_features) : std::string("no landmarks")) +
+             "</td><td>" + count(m.raw_skeleton_nodes) + "</td><td class=\"l " +
              (m.ok ? "ok\">ok" : "bad\">failed: " + html_escape(m.stage)) + "</td></tr>";
   }
   index += "</table>";

@@ -94,12 +94,8 @@ inline Eigen::Vector3d vector3(const json& value, const fs::path& source) {
   return {value[0].get<double>(), value[1].get<double>(), value[2].get<double>()};
 }
 
-struct Model {
-  std::string id, model_class, mesh;
-  bool ok = false;
-  std::string stage, reason;
-  long long features = -1, junctions = -1, labelled = -1, raw_nodes = -1;
-  bool ground_truth = false;
+// A model's record (models.json) and what the pages draw of it.
+struct Model : ModelRecord {
   bool drawable = false;  // skeleton loaded
   std::vector<Eigen::Vector3d> nodes;
   std::vector<std::pair<int, int>> edges;

@@ -393,8 +393,13 @@ std::string level_chart(const std::vector<LevelStatistics>& levels, int elector_
 }
 
 std::string level_table(const std::vector<LevelStatistics>& levels) {
-  std::string out =
-      "<table><tr><th>level</th><th>candidates</th><th>T1</th><th>T2</th><th>T3</th><th>T4</th>"
+  std::string out = "<table><tr><th>level</th><th>candidates</th>";
+  for (int t = 0; t < kPruningTestCount; ++t) {
+    std::string test = pruning_test_name(static_cast<PruningTest>(t));
+    test[0] = 'T';
+    out += "<th>" + test + "</th>";
+  }
+  out +=
       "<th title=\"T4 skipped as degenerate\">T4 degen.</th><th>sets</th><th>pairs in sets</th>"
       "<th>correct</th><th>correct %</th></tr>";
   for (const LevelStatistics& l : levels) {

@@ -13,6 +13,13 @@ std::optional<double> ratio_from_json(const json& value) {
   return value.is_null() ? std::nullopt : std::optional<double>(value.get<double>());
 }
 
+// Throws unless `j` is an object whose "format" is `format` (a `what` of evbatch).
+void check_format(const json& j, const char* format, const std::string& source, const char* what) {
+  if (!j.is_object() || j.value("format", "") != format) {
+    throw std::runtime_error(source + ": not an evbatch " + what);
+  }
+}
+
 // Runs `read`, turning a JSON access error into one that names `source`.
 template <typename Read>
 auto reading(const std::string& source, Read&& read) {
@@ -71,6 +78,40 @@ PairSide side_from_json(const json& j, const std::string& source) {
     side.features.push_back(std::move(x));
   }
   return side;
+}
+
+// A method's returned pairs (PairMatch, with "votes") or the collection stage's
+// (CollectionMatch, with "support"): the same members but for that count.
+template <class Match>
+json matches_to_json(const std::vector<Match>& pairs, std::int64_t Match::*count, const char* count_name) {
+  json list = json::array();
+  for (const Match& m : pairs) {
+    list.push_back({{"p", m.p},
+                    {"q", m.q},
+                    {count_name, m.*count},
+                    {"confidence", m.confidence},
+                    {"label_a", m.label_a},
+                    {"label_b", m.label_b},
+                    {"verdict", verdict_name(m.verdict)}});
+  }
+  return list;
+}
+
+template <class Match>
+std::vector<Match> matches_from_json(const json& list, std::int64_t Match::*count, const char* count_name) {
+  std::vector<Match> out;
+  for (const json& j : list) {
+    Match m;
+    m.p = j.at("p").get<int>();
+    m.q = j.at("q").get<int>();
+    m.*count = j.at(count_name).get<std::int64_t>();
+    m.confidence = j.at("confidence").get<double>();
+    m.label_a = j.at("label_a").get<std::string>();
+    m.label_b = j.at("label_b").get<std::string>();
+    m.verdict = verdict_from_name(j.at("verdict").get<std::string>());
+    out.push_back(std::move(m));
+  }
+  return out;
 }
 
 json level_to_json(const LevelStatistics& s) {
@@ -186,17 +227,7 @@ const PairMethodResult* PairFile::method(Method m) const {
 json to_json(const PairFile& file) {
   json methods = json::object();
   for (const auto& [method, result] : file.methods) {
-    json list = json::array();
-    for (const PairMatch& m : result.pairs) {
-      list.push_back({{"p", m.p},
-                      {"q", m.q},
-                      {"votes", m.votes},
-                      {"confidence", m.confidence},
-                      {"label_a", m.label_a},
-                      {"label_b", m.label_b},
-                      {"verdict", verdict_name(m.verdict)}});
-    }
-    json entry = {{"pairs", list}};
+    json entry = {{"pairs", matches_to_json(result.pairs, &PairMatch::votes, "votes")}};
     if (result.counts) entry["counts"] = counts_to_json(*result.counts);
     if (result.refine_siblings) {
       entry["refine_siblings"] = {{"groups", result.refine_siblings->groups},
@@ -234,9 +265,7 @@ json to_json(const PairFile& file) {
 
 PairFile pair_file_from_json(const json& j, const std::string& source) {
   return reading(source, [&] {
-    if (!j.is_object() || j.value("format", "") != PairFile::kFormat) {
-      throw std::runtime_error(source + ": not an evbatch pair file");
-    }
+    check_format(j, PairFile::kFormat, source, "pair file");
     PairFile file;
     file.fingerprint = j.at("fingerprint").get<std::string>();
     file.a = side_from_json(j.at("a"), source);
@@ -254,12 +283,7 @@ PairFile pair_file_from_json(const json& j, const std::string& source) {
     file.search.elector_min_level = search.at("elector_min_level").get<int>();
     for (const auto& [key, entry] : j.at("methods").items()) {
       PairMethodResult& result = file.methods[method_of(key, source)];
-      for (const json& m : entry.at("pairs")) {
-        result.pairs.push_back({m.at("p").get<int>(), m.at("q").get<int>(),
-                                m.at("votes").get<std::int64_t>(), m.at("confidence").get<double>(),
-                                m.at("label_a").get<std::string>(), m.at("label_b").get<std::string>(),
-                                verdict_from_name(m.at("verdict").get<std::string>())});
-      }
+      result.pairs = matches_from_json(entry.at("pairs"), &PairMatch::votes, "votes");
       if (entry.contains("counts")) result.counts = counts_from_json(entry.at("counts"), source);
       if (entry.contains("refine_siblings")) {
         const json& r = entry.at("refine_siblings");
@@ -370,22 +394,12 @@ std::vector<ModelRecord> models_file_from_json(const json& j, const std::string&
 // ---- collection.json ----------------------------------------------------------------------------
 
 json to_json(const CollectionEntry& e) {
-  json list = json::array();
-  for (const CollectionMatch& m : e.pairs) {
-    list.push_back({{"p", m.p},
-                    {"q", m.q},
-                    {"support", m.support},
-                    {"confidence", m.confidence},
-                    {"label_a", m.label_a},
-                    {"label_b", m.label_b},
-                    {"verdict", verdict_name(m.verdict)}});
-  }
   json out = {{"a", e.a},
               {"b", e.b},
               {"scored", e.scored},
               {"kept", e.kept},
               {"composed_paths", e.composed_paths},
-              {"pairs", list}};
+              {"pairs", matches_to_json(e.pairs, &CollectionMatch::support, "support")}};
   if (e.counts) out["counts"] = counts_to_json(*e.counts);
   return out;
 }
@@ -398,12 +412,7 @@ CollectionEntry collection_entry_from_json(const json& j, const std::string& sou
     e.scored = j.at("scored").get<bool>();
     e.kept = j.at("kept").get<int>();
     e.composed_paths = j.at("composed_paths").get<int>();
-    for (const json& m : j.at("pairs")) {
-      e.pairs.push_back({m.at("p").get<int>(), m.at("q").get<int>(),
-                         m.at("support").get<std::int64_t>(), m.at("confidence").get<double>(),
-                         m.at("label_a").get<std::string>(), m.at("label_b").get<std::string>(),
-                         verdict_from_name(m.at("verdict").get<std::string>())});
-    }
+    e.pairs = matches_from_json(j.at("pairs"), &CollectionMatch::support, "support");
     if (j.contains("counts")) e.counts = counts_from_json(j.at("counts"), source);
     return e;
   });
@@ -440,9 +449,7 @@ json to_json(const CollectionFile& file) {
 
 CollectionFile collection_file_from_json(const json& j, const std::string& source) {
   return reading(source, [&] {
-    if (!j.is_object() || j.value("format", "") != CollectionFile::kFormat) {
-      throw std::runtime_error(source + ": not an evbatch collection file");
-    }
+    check_format(j, CollectionFile::kFormat, source, "collection file");
     CollectionFile file;
     file.options = j.at("options");
     for (const json& e : j.at("pairs")) file.pairs.push_back(collection_entry_from_json(e, source));

@@ -24,6 +24,11 @@ FeatureGraphOptions& feature_options() {
   return options;
 }
 
+// The feature graph of testing::make_random_tree(junctions, seed, extra_degree4).
+FeatureGraph random_tree_graph(int junctions, std::uint32_t seed, int extra_degree4 = 0) {
+  return build_feature_graph(testing::make_random_tree(junctions, seed, extra_degree4)).graph;
+}
+
 NamedGraph build(const SkeletonGraph& skeleton, const std::vector<std::string>& node_names) {
   NamedGraph out;
   out.graph = build_feature_graph(skeleton, feature_options()).graph;
@@ -141,8 +146,8 @@ TEST(ElectorsSearch, DepthFirstEqualsBreadthFirstOnManyConfigurations) {
   const NamedGraph a = quadruped({}, Eigen::Matrix3d::Identity(), 1.0);
   const NamedGraph b = quadruped(bent_shape(), Eigen::Matrix3d::Identity(), 1.7);
   const std::vector<std::uint8_t> mask = name_mask(a, b);
-  const FeatureGraph t1 = build_feature_graph(testing::make_random_tree(4, 11)).graph;
-  const FeatureGraph t2 = build_feature_graph(testing::make_random_tree(5, 12, 1)).graph;
+  const FeatureGraph t1 = random_tree_graph(4, 11);
+  const FeatureGraph t2 = random_tree_graph(5, 12, 1);
   std::vector<ElectorsSearchOptions> configurations(12);
   configurations[7].t4_all_pairs = true;
   configurations[11].t4_pair_count = 4;  // a longer T4 window (its first d - 1 pairs are shared)
@@ -214,8 +219,8 @@ TEST(ElectorsSearch, DepthFirstEqualsBreadthFirstWithRequiredJunctionPairs) {
   // last required junction pair must still meet T3 against every required junction.
   int t3_rejections = 0;
   for (std::uint32_t seed = 1; seed <= 12; ++seed) {
-    const FeatureGraph t1 = build_feature_graph(testing::make_random_tree(5, seed)).graph;
-    const FeatureGraph t2 = build_feature_graph(testing::make_random_tree(5, seed + 100)).graph;
+    const FeatureGraph t1 = random_tree_graph(5, seed);
+    const FeatureGraph t2 = random_tree_graph(5, seed + 100);
     ElectorsSearchOptions options;
     options.epsilon_c = 0.9;  // let more candidates reach T3
     options.required_pairs = {{0, 1}, {t1.junction_count - 1, t2.junction_count - 1}};
@@ -234,8 +239,8 @@ TEST(ElectorsSearch, EveryT4VectorWidthGivesTheSameSearch) {
   // candidates per node fill the wide kernels, the quadruped pair mostly the pair/single path.
   const NamedGraph a = quadruped({}, Eigen::Matrix3d::Identity(), 1.0);
   const NamedGraph b = quadruped(bent_shape(), Eigen::Matrix3d::Identity(), 1.7);
-  const FeatureGraph t1 = build_feature_graph(testing::make_random_tree(6, 21)).graph;
-  const FeatureGraph t2 = build_feature_graph(testing::make_random_tree(6, 22, 1)).graph;
+  const FeatureGraph t1 = random_tree_graph(6, 21);
+  const FeatureGraph t2 = random_tree_graph(6, 22, 1);
   for (const bool all_pairs : {true, false}) {
     ElectorsSearchOptions reference_options;
     reference_options.t4_all_pairs = all_pairs;
@@ -279,8 +284,8 @@ TEST(ElectorsSearch, CorrectShareGrowsWithLevelOnTheBentCopy) {
 }
 
 TEST(ElectorsSearch, SymmetricMatchingAddsTheReverseSearchVotesTransposed) {
-  const FeatureGraph t1 = build_feature_graph(testing::make_random_tree(4, 21)).graph;
-  const FeatureGraph t2 = build_feature_graph(testing::make_random_tree(5, 22)).graph;
+  const FeatureGraph t1 = random_tree_graph(4, 21);
+  const FeatureGraph t2 = random_tree_graph(5, 22);
   MatchingOptions options;
   options.symmetric = true;
   const MatchResult both = match_feature_graphs(t1, t2, options);
@@ -294,8 +299,8 @@ TEST(ElectorsSearch, SymmetricMatchingAddsTheReverseSearchVotesTransposed) {
 }
 
 TEST(ElectorsSearch, LevelWeightedVotesCountEachElectorLevelTimes) {
-  const FeatureGraph t1 = build_feature_graph(testing::make_random_tree(4, 21)).graph;
-  const FeatureGraph t2 = build_feature_graph(testing::make_random_tree(5, 22)).graph;
+  const FeatureGraph t1 = random_tree_graph(4, 21);
+  const FeatureGraph t2 = random_tree_graph(5, 22);
   ElectorsSearchOptions weighted;
   weighted.vote_level_power = 1;
   const ElectorsSearchResult plain = search_electors(t1, t2);
@@ -314,8 +319,8 @@ TEST(ElectorsSearch, LevelWeightedVotesCountEachElectorLevelTimes) {
 }
 
 TEST(ElectorsSearch, RepeatedRunsAreIdentical) {
-  const FeatureGraph t1 = build_feature_graph(testing::make_random_tree(6, 3)).graph;
-  const FeatureGraph t2 = build_feature_graph(testing::make_random_tree(6, 4)).graph;
+  const FeatureGraph t1 = random_tree_graph(6, 3);
+  const FeatureGraph t2 = random_tree_graph(6, 4);
   ElectorsSearchOptions options;
   options.find_best_elector = true;
   const ElectorsSearchResult first = search_electors(t1, t2, options);
@@ -326,8 +331,8 @@ TEST(ElectorsSearch, RepeatedRunsAreIdentical) {
 }
 
 TEST(ElectorsSearch, CapsAreReportedNeverSilent) {
-  const FeatureGraph t1 = build_feature_graph(testing::make_random_tree(6, 3)).graph;
-  const FeatureGraph t2 = build_feature_graph(testing::make_random_tree(6, 4)).graph;
+  const FeatureGraph t1 = random_tree_graph(6, 3);
+  const FeatureGraph t2 = random_tree_graph(6, 4);
   const ElectorsSearchResult full = search_electors(t1, t2);
   ASSERT_GT(full.electors, 10);
   EXPECT_FALSE(full.truncated);

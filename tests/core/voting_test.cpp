@@ -25,6 +25,15 @@ FeatureGraph two_junction_graph() {
 
 std::vector<std::int64_t> table(std::initializer_list<std::int64_t> values) { return values; }
 
+using Pairs = std::vector<std::pair<int, int>>;
+
+// The (p, q) of the chosen pairs, in the order they were chosen.
+Pairs chosen(const VotingResult& r) {
+  Pairs out;
+  for (const MatchedPair& m : r.pairs) out.emplace_back(m.p, m.q);
+  return out;
+}
+
 TEST(Voting, GreedyByDescendingVotesWithOneToOne) {
   const FeatureGraph g = two_junction_graph();
   // Rows p, columns q.
@@ -33,16 +42,9 @@ TEST(Voting, GreedyByDescendingVotesWithOneToOne) {
                             0, 0, 7, 5,  //
                             0, 0, 6, 4});
   const VotingResult r = select_by_votes(g, g, votes);
-  ASSERT_EQ(r.pairs.size(), 4u);
-  EXPECT_EQ(r.pairs[0].p, 0);
-  EXPECT_EQ(r.pairs[0].q, 0);
+  // 3-2 (6 votes) breaks one-to-one (2-2 has q = 2), so 3-3 (4 votes).
+  ASSERT_EQ(chosen(r), (Pairs{{0, 0}, {1, 1}, {2, 2}, {3, 3}}));
   EXPECT_EQ(r.pairs[0].votes, 9);
-  EXPECT_EQ(r.pairs[1].p, 1);
-  EXPECT_EQ(r.pairs[1].q, 1);
-  EXPECT_EQ(r.pairs[2].p, 2);
-  EXPECT_EQ(r.pairs[2].q, 2);
-  EXPECT_EQ(r.pairs[3].p, 3);  // 3-2 (6 votes) is blocked by 1-1, so 3-3 (4 votes)
-  EXPECT_EQ(r.pairs[3].q, 3);
 }
 
 TEST(Voting, TopologyConditionBlocksACrossedTerminal) {
@@ -54,11 +56,7 @@ TEST(Voting, TopologyConditionBlocksACrossedTerminal) {
                             0, 0, 2, 8,  //
                             0, 0, 1, 3});
   const VotingResult r = select_by_votes(g, g, votes);
-  ASSERT_EQ(r.pairs.size(), 4u);
-  EXPECT_EQ(r.pairs[2].p, 3);
-  EXPECT_EQ(r.pairs[2].q, 3);
-  EXPECT_EQ(r.pairs[3].p, 2);
-  EXPECT_EQ(r.pairs[3].q, 2);
+  EXPECT_EQ(chosen(r), (Pairs{{0, 0}, {1, 1}, {3, 3}, {2, 2}}));
   EXPECT_GT(r.rejected_by_topology, 0);
   VotingOptions no_topology;
   no_topology.topology_check = false;
@@ -76,11 +74,7 @@ TEST(Voting, PairsWithoutVotesAreNeverReturnedAndTiesAreDeterministic) {
   const VotingResult r = select_by_votes(g, g, votes);
   // Tie at 5: the lowest (p, q) wins, 0-0; then 0-1 and 1-0 break 1-1; 3-3 has votes; nothing
   // else has any, so two pairs although four features are free on each side.
-  ASSERT_EQ(r.pairs.size(), 2u);
-  EXPECT_EQ(r.pairs[0].p, 0);
-  EXPECT_EQ(r.pairs[0].q, 0);
-  EXPECT_EQ(r.pairs[1].p, 3);
-  EXPECT_EQ(r.pairs[1].q, 3);
+  EXPECT_EQ(chosen(r), (Pairs{{0, 0}, {3, 3}}));
 }
 
 TEST(Voting, AssignmentSelectionMaximisesTotalVotes) {

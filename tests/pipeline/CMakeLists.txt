@@ -9,7 +9,7 @@ evbatch_add_test(pipeline_content_hash_test
   LABEL fast)
 evbatch_add_test(pipeline_skeleton_cache_test
   SOURCES skeleton_cache_test.cpp
-  LIBS evbatch::pipeline_io
+  LIBS evbatch::pipeline_io evbatch::testing
   LABEL fast)
 evbatch_add_test(pipeline_skeleton_io_test
   SOURCES skeleton_io_test.cpp
@@ -20,7 +20,7 @@ evbatch_add_test(pipeline_skeleton_io_test
 if(EVBATCH_BUILD_PIPELINE)
   evbatch_add_test(pipeline_config_test
     SOURCES config_test.cpp
-    LIBS evbatch::pipeline
+    LIBS evbatch::pipeline evbatch::testing
     LABEL fast)
   evbatch_add_test(pipeline_collection_stage_test
     SOURCES collection_stage_test.cpp

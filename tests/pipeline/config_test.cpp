@@ -12,6 +12,8 @@
 #include <string>
 #include <vector>
 
+#include "test_dir.h"
+
 namespace evbatch::pipeline {
 namespace {
 
@@ -20,10 +22,7 @@ namespace fs = std::filesystem;
 class ConfigTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() /
-           ("evbatch-config-test-" + std::to_string(::getpid()) + "-" + info->name());
-    fs::remove_all(dir_);
+    dir_ = testing::fresh_test_dir("evbatch-config-test");
     fs::create_directories(dir_ / "cfg");
     fs::create_directories(dir_ / "meshes");
     fs::create_directories(dir_ / "lm");
@@ -249,15 +248,23 @@ TEST_F(ConfigTest, OutOfRangeSearchOptionsAreConfigErrors) {
 
 // Every options struct's validate() runs at load, its error at the field's JSON path.
 TEST_F(ConfigTest, EveryStagesOptionsAreValidatedAtLoad) {
-  expect_error(config_with(kTwoModels, R"(, "matching": {"voting": {"min_votes": -1}})"),
-               "/matching/voting/min_votes", "must be >= 0");
-  expect_error(config_with(kTwoModels, R"(, "matching": {"assignment": {"radius_weight": -2}})"),
-               "/matching/assignment/radius_weight", "finite and >= 0");
-  expect_error(config_with(kTwoModels, R"(, "skeleton": {"features": {"geodesic_weight": 2}})"),
-               "/skeleton/features/geodesic_weight", "in [0, 1]");
-  expect_error(config_with(kTwoModels, R"(, "skeleton": {"features": {"mds": {"max_iterations": -1}}})"),
-               "/skeleton/features/mds/max_iterations", "must be >= 0");
-  expect_error(config_with(kTwoModels, R"(, "eval": {"tau": -0.5})"), "/eval/tau", "finite and > 0");
+  struct Case {
+    const char* options;  // spliced into the config
+    const char* json_path;
+    const char* problem;
+  };
+  for (const Case& c : {
+           Case{R"("matching": {"voting": {"min_votes": -1}})", "/matching/voting/min_votes", "must be >= 0"},
+           Case{R"("matching": {"assignment": {"radius_weight": -2}})",
+                "/matching/assignment/radius_weight", "finite and >= 0"},
+           Case{R"("skeleton": {"features": {"geodesic_weight": 2}})",
+                "/skeleton/features/geodesic_weight", "in [0, 1]"},
+           Case{R"("skeleton": {"features": {"mds": {"max_iterations": -1}}})",
+                "/skeleton/features/mds/max_iterations", "must be >= 0"},
+           Case{R"("eval": {"tau": -0.5})", "/eval/tau", "finite and > 0"},
+       }) {
+    expect_error(config_with(kTwoModels, std::string(", ") + c.options), c.json_path, c.problem);
+  }
 }
 
 // The assignment baseline keeps the search's eps_C unless the config gives it its own.

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "evbatch/pipeline/content_hash.h"
+#include "test_dir.h"
 
 namespace evbatch::pipeline {
 namespace {
@@ -41,10 +42,7 @@ std::vector<std::string> files_under(const fs::path& root) {
 class SkeletonCacheTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    const auto* test = ::testing::UnitTest::GetInstance()->current_test_info();
-    root_ = fs::temp_directory_path() /
-            ("evbatch_cache_test_" + std::to_string(::getpid()) + "_" + test->name());
-    fs::remove_all(root_);
+    root_ = testing::fresh_test_dir("evbatch-cache-test");
     directory_ = (root_ / "nested" / "cache").string();  // parents created by the cache
   }
   void TearDown() override { fs::remove_all(root_); }

@@ -9,6 +9,11 @@
 
 namespace evbatch::eval {
 
+// "<source>: <path>: <problem>", or "<source>: <problem>" when path is empty: how every error of
+// a JSON input names the file and the place.
+[[nodiscard]] std::string json_error_message(const std::string& source, const std::string& path,
+                                             const std::string& problem);
+
 // A document that parse_json_strict rejects. what() is "<source>: <path>: <message>", or
 // "<source>: <message>" when path is empty.
 class JsonParseError : public std::runtime_error {
