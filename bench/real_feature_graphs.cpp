@@ -36,7 +36,7 @@ RealDataSet load_real_data_set(const std::string& dir) {
       RealModel model;
       model.source = file.string();
       model.id = json.contains("id") ? json.at("id").get<std::string>() : file.stem().string();
-      model.skeleton = skeleton_from_json(json.at("skeleton"), file.string());
+      model.skeleton = pipeline::skeleton_from_json(json.at("skeleton"), file.string());
       model.feature_nodes = find_feature_nodes(model.skeleton);
       set.models.push_back(std::move(model));
     } catch (const std::exception& e) {

@@ -5,6 +5,7 @@ packages=(
   build-essential cmake ninja-build ccache pkg-config git
   libtbb-dev libeigen3-dev libcgal-dev libgmp-dev libmpfr-dev libboost-dev
   nlohmann-json3-dev libcli11-dev libxxhash-dev libbenchmark-dev libgtest-dev libgmock-dev
+  libsqlite3-dev sqlite3
   libcgal-demo
 )
 # clang 16 with the libFuzzer and sanitizer runtimes and llvm-symbolizer (readable reports), for

@@ -238,7 +238,7 @@ PairExecution execute_pairs(const RunConfig& config, const RunOptions& options,
                             const CacheAccess& cache, const std::vector<int>& model_indices,
                             const std::vector<std::pair<int, int>>& all_pairs,
                             const std::vector<int>& pair_indices, const fs::path& out_dir,
-                            Progress& progress) {
+                            ResultsDb* db, Progress& progress) {
   ModelStageContext context{&config, cache.cache.get(), options.executable, cache.scratch_dir};
   const int model_count = static_cast<int>(model_indices.size());
   const int pair_count = static_cast<int>(pair_indices.size());
@@ -310,7 +310,12 @@ PairExecution execute_pairs(const RunConfig& config, const RunOptions& options,
       // being extracted) then holds its counts, not its 15 kB file.
       if (outcome.ok) write_pair_file(path, *outcome.file);
     }
-    outcome.file.reset();
+    // The writer stores the rest in the results database; the vote matrix is only in the file.
+    if (db == nullptr) {
+      outcome.file.reset();
+    } else if (outcome.file) {
+      outcome.file->votes.clear();
+    }
     return outcome;
   }, kPairPriority);
   tbb::flow::sequencer_node<PairOutcome> in_order(
@@ -319,6 +324,13 @@ PairExecution execute_pairs(const RunConfig& config, const RunOptions& options,
     ++pairs_done;
     last_pair_end = std::chrono::steady_clock::now();
     run.totals.add(o);
+    if (db != nullptr) {
+      if (o.ok) {
+        db->add_pair(pair_indices[o.sequence], *o.file);
+      } else {
+        db->add_failed_pair(pair_indices[o.sequence], o.a, o.b, o.error);
+      }
+    }
     json record = {{"index", pair_indices[o.sequence]}, {"a", o.a}, {"b", o.b}, {"ok", o.ok}};
     if (o.ok) {
       record["fingerprint"] = o.fingerprint;
@@ -375,9 +387,19 @@ void PairTotals::add(const PairOutcome& o) {
   }
 }
 
+std::set<std::string> results_db_names() {
+  std::set<std::string> names = {"results.sqlite", "results.sqlite.vacuum"};
+  for (const std::string& f : ResultsDb::staging_files("results.sqlite.staged")) names.insert(f);
+  return names;
+}
+
+std::string results_db_staging_path(const std::string& out_dir) {
+  return (fs::path(out_dir) / "results.sqlite.staged").string();
+}
+
 RunReport write_run_outputs(const RunConfig& config, OutputDir& dir,
                             const std::vector<ModelOutputs>& models, const PairTotals& totals,
-                            const RunFigures& figures, bool quiet) {
+                            const RunFigures& figures, ResultsDb& db, bool quiet) {
   Progress progress(quiet);
   RunReport report;
   const fs::path out_dir(dir.path());
@@ -401,6 +423,8 @@ RunReport write_run_outputs(const RunConfig& config, OutputDir& dir,
     for (const ModelOutputs& m : models) ids.push_back(m.id);
     std::set<std::string> planned = model_export_names(ids);
     for (const char* name : {"collection.json", "summary.json", "summary.json.staged"}) planned.insert(name);
+    const std::set<std::string> db_names = results_db_names();
+    planned.insert(db_names.begin(), db_names.end());
     dir.record(planned);
   }
   auto put = [&](const std::string& name, const std::string& bytes) {
@@ -436,6 +460,12 @@ RunReport write_run_outputs(const RunConfig& config, OutputDir& dir,
         if (rated != collection.rated.end()) s.rated[collection_method] = rated->second;
       }
       put("collection.json", std::move(collection.text));
+      std::vector<const eval::CollectionEntry*> in_order;
+      for (const PairTotals::Answered& a : totals.answered) {
+        const auto found = collection.entries.find(a.a + "|" + a.b);
+        if (found != collection.entries.end()) in_order.push_back(&found->second);
+      }
+      db.add_collection(in_order);
       collection_entries = std::move(collection.entries);
       final_method = eval::Method::kCollectionConsistency;
       collection_seconds = collection.seconds;
@@ -537,6 +567,16 @@ RunReport write_run_outputs(const RunConfig& config, OutputDir& dir,
                      {"collection", options_to_json(config.collection)},
                      {"eval", options_to_json(config.eval)},
                      {"report", options_to_json(config.report)}};
+  // results.sqlite: the pairs are in already; the models and the pooled figures complete it.
+  {
+    std::vector<eval::ModelRecord> records;
+    for (const ModelOutputs& m : models) records.push_back(m.record);
+    db.add_models(records);
+    db.add_summary(summary);
+    db.finish((out_dir / "results.sqlite").string());
+    written.insert("results.sqlite");
+  }
+
   // Staged: the report reads it, and summary.json appears (atomically) only after the report,
   // so a run killed while writing the report does not look complete.
   const fs::path staged_summary = out_dir / "summary.json.staged";
@@ -665,6 +705,10 @@ RunReport run_batch(const RunConfig& config, const RunOptions& options) {
     std::set<std::string> planned = model_export_names(ids);
     planned.insert(pair_names.begin(), pair_names.end());
     planned.insert(sharded ? "shard.json" : "summary.json");
+    if (!sharded) {
+      const std::set<std::string> db_names = results_db_names();
+      planned.insert(db_names.begin(), db_names.end());
+    }
     dir.record(planned);
   }
   std::set<std::string> keep = previous_report_files(dir);
@@ -678,8 +722,11 @@ RunReport run_batch(const RunConfig& config, const RunOptions& options) {
                std::to_string(pair_indices.size()) + " pairs, " + std::to_string(threads) +
                " threads");
 
+  // A shard's pairs reach the database at the merge.
+  std::optional<ResultsDb> db;
+  if (!sharded) db = ResultsDb::create(results_db_staging_path(dir_path));
   PairExecution run = execute_pairs(config, options, cache, model_indices, all_pairs, pair_indices,
-                                    out_dir, progress);
+                                    out_dir, db ? &*db : nullptr, progress);
 
   std::vector<ModelOutputs> outputs;
   RunFigures figures;
@@ -708,7 +755,7 @@ RunReport run_batch(const RunConfig& config, const RunOptions& options) {
                              {"matching", run.totals.match_seconds},
                              {"pairs_stage_wall", run.pairs_stage_wall}};
   if (!sharded) {
-    return write_run_outputs(config, dir, outputs, run.totals, figures, options.quiet);
+    return write_run_outputs(config, dir, outputs, run.totals, figures, *db, options.quiet);
   }
 
   // A shard: its model exports and pair files, then shard.json (last: it marks the shard done).

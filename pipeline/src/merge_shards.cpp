@@ -129,6 +129,7 @@ RunReport run_merge(const RunConfig& config, const MergeOptions& options) {
                                    " is missing, unreadable or not the pair its shard.json names");
         }
         source_files[index] = file.string();
+        o.file.reset();  // read again when it is copied
       } else {
         o.sequence = index;
         o.a = p.at("a").get<std::string>();
@@ -203,18 +204,23 @@ RunReport run_merge(const RunConfig& config, const MergeOptions& options) {
   }
 
   // The outputs: pair files as the shards wrote them, then what a single run writes.
-  std::set<std::string> pair_names = {"summary.json"};
+  std::set<std::string> pair_names = results_db_names();
+  pair_names.insert("summary.json");
   for (const PairOutcome& o : outcomes) {
     if (o.ok) pair_names.insert("pairs/" + pair_file_name(o.a, o.b));
   }
   dir.record(pair_names);
   dir.remove_previous(previous_report_files(dir));
   PairTotals totals;
+  ResultsDb db = ResultsDb::create(results_db_staging_path(config.output_dir));
   for (std::size_t k = 0; k < outcomes.size(); ++k) {
-    const PairOutcome& o = outcomes[k];
+    PairOutcome& o = outcomes[k];
     if (o.ok) {
-      write_file_atomic((out_dir / "pairs" / pair_file_name(o.a, o.b)).string(),
-                        read_file(source_files[k]));
+      const std::string text = read_file(source_files[k]);
+      write_file_atomic((out_dir / "pairs" / pair_file_name(o.a, o.b)).string(), text);
+      db.add_pair(static_cast<int>(k), eval::pair_file_from_json(json::parse(text), source_files[k]));
+    } else {
+      db.add_failed_pair(static_cast<int>(k), o.a, o.b, o.error);
     }
     totals.add(o);
   }
@@ -224,7 +230,7 @@ RunReport run_merge(const RunConfig& config, const MergeOptions& options) {
                              {"matching", matching},
                              {"pairs_stage_wall", pairs_wall_max},
                              {"shard_total_max", shard_total_max}};
-  return write_run_outputs(config, dir, prepared, totals, figures, options.quiet);
+  return write_run_outputs(config, dir, prepared, totals, figures, db, options.quiet);
 }
 
 }  // namespace evbatch::pipeline

@@ -195,9 +195,10 @@ PairOutcome pair_outcome(int sequence, const eval::PairFile& file) {
 
 bool load_pair_outcome(const std::string& path, const std::string& fingerprint, int sequence,
                        PairOutcome& outcome) {
-  const std::optional<eval::PairFile> file = read_pair_file_if_current(path, fingerprint);
+  std::optional<eval::PairFile> file = read_pair_file_if_current(path, fingerprint);
   if (!file) return false;
   outcome = pair_outcome(sequence, *file);
+  outcome.file = std::move(file);
   return true;
 }
 

@@ -31,3 +31,10 @@ if(EVBATCH_BUILD_PIPELINE)
     LIBS evbatch::pipeline
     LABEL fast)
 endif()
+if(EVBATCH_BUILD_PIPELINE)
+  find_package(SQLite3 REQUIRED)  # the test reads results.sqlite back
+  evbatch_add_test(pipeline_results_db_test
+    SOURCES results_db_test.cpp
+    LIBS evbatch::pipeline evbatch::testing SQLite::SQLite3
+    LABEL fast)
+endif()

@@ -20,6 +20,7 @@
 #include "evbatch/pipeline/config.h"
 #include "evbatch/pipeline/output_dir.h"
 #include "evbatch/pipeline/pair_stage.h"
+#include "evbatch/pipeline/results_db.h"
 
 namespace evbatch::pipeline {
 
@@ -100,12 +101,18 @@ struct RunFigures {
 // The report files an earlier run listed in `dir`: kept until the new report replaces them.
 [[nodiscard]] std::set<std::string> previous_report_files(const OutputDir& dir);
 
-// Writes models.json, skeletons/, tables/, collection.json, report/ and summary.json (last) into
-// the claimed folder `dir`, listing each file in its marker before writing it; the pair files of
-// `totals` are already there. `models` in config order. Returns the counts of a RunReport.
-// Throws DiskFullError when the disk fills up (summary.json is then not written).
+// results.sqlite and the names of its staging files, for an output folder's marker.
+[[nodiscard]] std::set<std::string> results_db_names();
+// The staging path of results.sqlite in `out_dir`, where the pairs are added while they stream.
+[[nodiscard]] std::string results_db_staging_path(const std::string& out_dir);
+
+// Writes models.json, skeletons/, tables/, collection.json, results.sqlite, report/ and
+// summary.json (last) into the claimed folder `dir`, listing each file in its marker before
+// writing it; the pair files of `totals` are already there, and `db` (results_db.h) holds every
+// pair. `models` in config order. Returns the counts of a RunReport. Throws DiskFullError when
+// the disk fills up (summary.json is then not written).
 RunReport write_run_outputs(const RunConfig& config, OutputDir& dir,
                             const std::vector<ModelOutputs>& models, const PairTotals& totals,
-                            const RunFigures& figures, bool quiet);
+                            const RunFigures& figures, ResultsDb& db, bool quiet);
 
 }  // namespace evbatch::pipeline

@@ -51,8 +51,9 @@ struct PairOutcome {
 // The outcome a pair file stands for (without the file itself).
 [[nodiscard]] PairOutcome pair_outcome(int sequence, const eval::PairFile& file);
 
-// Rebuilds an outcome from a pair file written by an earlier run (for --resume and merge).
-// Returns false when the file is absent, unreadable, edited or its fingerprint differs.
+// Rebuilds an outcome, with its file, from a pair file written by an earlier run (for --resume
+// and merge). Returns false when the file is absent, unreadable, edited or its fingerprint
+// differs.
 [[nodiscard]] bool load_pair_outcome(const std::string& path, const std::string& fingerprint,
                                      int sequence, PairOutcome& outcome);
 

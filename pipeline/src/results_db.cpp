@@ -1,0 +1,463 @@
+#include "evbatch/pipeline/results_db.h"
+
+#include <fcntl.h>
+#include <sqlite3.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
+#include <map>
+#include <set>
+#include <optional>
+#include <stdexcept>
+
+#include "evbatch/pipeline/file_util.h"
+
+namespace evbatch::pipeline {
+namespace fs = std::filesystem;
+
+namespace {
+
+// Pairs per transaction while the run streams: bounds what waits uncommitted in the WAL.
+constexpr int kPairsPerTransaction = 256;
+
+std::string level_columns() {
+  std::string columns = "candidates INTEGER NOT NULL, ";
+  for (int t = 0; t < kPruningTestCount; ++t) {
+    columns += std::string("rejected_") + pruning_test_name(static_cast<PruningTest>(t)) +
+               " INTEGER NOT NULL, ";
+  }
+  return columns +
+         "t4_degenerate INTEGER NOT NULL, tree_nodes INTEGER NOT NULL, "
+         "pairs_in_sets INTEGER NOT NULL, correct_pairs INTEGER NOT NULL";
+}
+
+// The schema; every table has a primary key that the run's content fixes (no rowid order), so
+// the database's content, and its VACUUM copy, do not depend on the order rows arrive in. Methods,
+// verdicts and feature labels are stored once and referenced by number (matches are most of the
+// file); the views give them by name.
+std::string schema() {
+  return "CREATE TABLE run (key TEXT PRIMARY KEY, value TEXT NOT NULL) WITHOUT ROWID;"
+         "CREATE TABLE methods (method_id INTEGER PRIMARY KEY, name TEXT NOT NULL UNIQUE,"
+         " title TEXT NOT NULL);"
+         "CREATE TABLE verdicts (verdict_id INTEGER PRIMARY KEY, name TEXT NOT NULL UNIQUE);"
+         "CREATE TABLE models (model_id TEXT PRIMARY KEY, class TEXT NOT NULL, mesh TEXT NOT NULL,"
+         " ok INTEGER NOT NULL, stage TEXT, reason TEXT, features INTEGER, junctions INTEGER,"
+         " landmarks INTEGER, labelled_features INTEGER, coverage REAL, skeleton_cache_key TEXT)"
+         " WITHOUT ROWID;"
+         "CREATE TABLE features (model_id TEXT NOT NULL, feature INTEGER NOT NULL,"
+         " kind TEXT NOT NULL, label TEXT NOT NULL, PRIMARY KEY (model_id, feature)) WITHOUT ROWID;"
+         "CREATE TABLE pairs (pair_id INTEGER PRIMARY KEY, a TEXT NOT NULL, b TEXT NOT NULL,"
+         " ok INTEGER NOT NULL, error TEXT, class_a TEXT, class_b TEXT, scored INTEGER,"
+         " features_a INTEGER, features_b INTEGER, electors INTEGER, mirror_electors INTEGER,"
+         " tree_nodes INTEGER, truncated INTEGER, truncation_reason TEXT, search_step INTEGER,"
+         " epsilon_c REAL, epsilon_rd REAL, elector_min_level INTEGER, fingerprint TEXT);"
+         "CREATE UNIQUE INDEX pairs_by_models ON pairs (a, b);"
+         "CREATE TABLE matches (pair_id INTEGER NOT NULL, method_id INTEGER NOT NULL,"
+         " rank INTEGER NOT NULL, p INTEGER NOT NULL, q INTEGER NOT NULL, votes INTEGER,"
+         " support INTEGER, confidence REAL NOT NULL, verdict_id INTEGER NOT NULL,"
+         " PRIMARY KEY (pair_id, method_id, rank)) WITHOUT ROWID;"
+         "CREATE TABLE pair_counts (pair_id INTEGER NOT NULL, method_id INTEGER NOT NULL,"
+         " correct INTEGER NOT NULL, judged INTEGER NOT NULL, returned INTEGER NOT NULL,"
+         " ground_truth INTEGER NOT NULL, PRIMARY KEY (pair_id, method_id)) WITHOUT ROWID;"
+         "CREATE TABLE levels (pair_id INTEGER NOT NULL, level INTEGER NOT NULL, " +
+         level_columns() +
+         ", PRIMARY KEY (pair_id, level)) WITHOUT ROWID;"
+         "CREATE TABLE method_figures (method TEXT PRIMARY KEY, pairs INTEGER NOT NULL,"
+         " correct INTEGER NOT NULL, judged INTEGER NOT NULL, returned INTEGER NOT NULL,"
+         " ground_truth INTEGER NOT NULL, precision REAL, recall REAL, strict_precision REAL,"
+         " empty_pairs INTEGER NOT NULL) WITHOUT ROWID;"
+         "CREATE TABLE class_figures (classes TEXT NOT NULL, method TEXT NOT NULL,"
+         " pairs INTEGER NOT NULL, correct INTEGER NOT NULL, judged INTEGER NOT NULL,"
+         " returned INTEGER NOT NULL, ground_truth INTEGER NOT NULL, precision REAL, recall REAL,"
+         " strict_precision REAL, PRIMARY KEY (classes, method)) WITHOUT ROWID;"
+         "CREATE VIEW match_details AS SELECT m.pair_id, p.a, p.b, p.class_a, p.class_b,"
+         " me.name AS method, m.rank, m.p, m.q, fa.kind AS kind, fa.label AS label_a,"
+         " fb.label AS label_b, m.votes, m.support, m.confidence, v.name AS verdict"
+         " FROM matches m JOIN pairs p USING (pair_id) JOIN methods me USING (method_id)"
+         " JOIN verdicts v USING (verdict_id)"
+         " JOIN features fa ON fa.model_id = p.a AND fa.feature = m.p"
+         " JOIN features fb ON fb.model_id = p.b AND fb.feature = m.q;"
+         "CREATE VIEW pair_count_details AS SELECT c.pair_id, p.a, p.b, p.class_a, p.class_b,"
+         " me.name AS method, c.correct, c.judged, c.returned, c.ground_truth"
+         " FROM pair_counts c JOIN pairs p USING (pair_id) JOIN methods me USING (method_id);";
+}
+
+int verdict_id(eval::Verdict v) { return static_cast<int>(v); }
+int method_id(eval::Method m) { return static_cast<int>(m); }
+
+}  // namespace
+
+struct ResultsDb::State {
+  std::string path;
+  sqlite3* db = nullptr;
+  std::map<std::string, sqlite3_stmt*> statements;  // by SQL text
+  int pairs_in_transaction = 0;
+  bool in_transaction = false;
+  std::set<std::string> models_with_features;  // whose features rows are written
+
+  ~State() {
+    for (auto& [sql, statement] : statements) sqlite3_finalize(statement);
+    if (db != nullptr) sqlite3_close(db);
+  }
+
+  [[noreturn]] void fail(int code, const std::string& what) const {
+    const std::string message = path + ": " + what + ": " +
+                                (db != nullptr ? sqlite3_errmsg(db) : sqlite3_errstr(code));
+    if (code == SQLITE_FULL) throw DiskFullError(path, message);
+    throw std::runtime_error(message);
+  }
+
+  void exec(const std::string& sql) {
+    char* error = nullptr;
+    const int code = sqlite3_exec(db, sql.c_str(), nullptr, nullptr, &error);
+    if (code != SQLITE_OK) {
+      const std::string text = error != nullptr ? error : sqlite3_errstr(code);
+      sqlite3_free(error);
+      if (code == SQLITE_FULL) throw DiskFullError(path, text);
+      throw std::runtime_error(path + ": " + text);
+    }
+  }
+
+  sqlite3_stmt* statement(const std::string& sql) {
+    auto it = statements.find(sql);
+    if (it != statements.end()) {
+      sqlite3_reset(it->second);
+      sqlite3_clear_bindings(it->second);
+      return it->second;
+    }
+    sqlite3_stmt* s = nullptr;
+    const int code = sqlite3_prepare_v2(db, sql.c_str(), -1, &s, nullptr);
+    if (code != SQLITE_OK) fail(code, "cannot prepare '" + sql + "'");
+    statements.emplace(sql, s);
+    return s;
+  }
+
+  void begin() {
+    if (!in_transaction) {
+      exec("BEGIN");
+      in_transaction = true;
+    }
+  }
+  void commit() {
+    if (in_transaction) {
+      exec("COMMIT");
+      in_transaction = false;
+      pairs_in_transaction = 0;
+    }
+  }
+};
+
+namespace {
+
+// Binds the values of one row and steps the statement.
+class Row {
+ public:
+  Row(ResultsDb::State& state, sqlite3_stmt* statement) : state_(state), s_(statement) {}
+  Row& integer(long long v) {
+    sqlite3_bind_int64(s_, ++at_, v);
+    return *this;
+  }
+  Row& real(double v) {
+    sqlite3_bind_double(s_, ++at_, v);
+    return *this;
+  }
+  Row& real(const std::optional<double>& v) {
+    if (v) return real(*v);
+    return null();
+  }
+  Row& text(const std::string& v) {
+    sqlite3_bind_text(s_, ++at_, v.c_str(), static_cast<int>(v.size()), SQLITE_TRANSIENT);
+    return *this;
+  }
+  Row& null() {
+    sqlite3_bind_null(s_, ++at_);
+    return *this;
+  }
+  void insert() {
+    const int code = sqlite3_step(s_);
+    if (code != SQLITE_DONE) state_.fail(code, "insert failed");
+  }
+
+ private:
+  ResultsDb::State& state_;
+  sqlite3_stmt* s_;
+  int at_ = 0;
+};
+
+std::string placeholders(int n) {
+  std::string out = "(";
+  for (int i = 0; i < n; ++i) out += i == 0 ? "?" : ", ?";
+  return out + ")";
+}
+
+void insert_counts(ResultsDb::State& st, int pair_id, eval::Method method,
+                   const eval::MatchCounts& c) {
+  Row(st, st.statement("INSERT INTO pair_counts VALUES " + placeholders(6)))
+      .integer(pair_id)
+      .integer(method_id(method))
+      .integer(c.correct)
+      .integer(c.judged)
+      .integer(c.returned)
+      .integer(c.ground_truth)
+      .insert();
+}
+
+// A pair side's features, once per model.
+void insert_features(ResultsDb::State& st, const eval::PairSide& side) {
+  if (!st.models_with_features.insert(side.id).second) return;
+  for (std::size_t f = 0; f < side.features.size(); ++f) {
+    Row(st, st.statement("INSERT INTO features VALUES " + placeholders(4)))
+        .text(side.id)
+        .integer(static_cast<long long>(f))
+        .text(feature_kind_name(side.features[f].kind))
+        .text(side.features[f].label)
+        .insert();
+  }
+}
+
+void fsync_file(const std::string& path) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) throw std::runtime_error(path + ": cannot open: " + std::strerror(errno));
+  const int result = ::fsync(fd);
+  const int error = errno;
+  ::close(fd);
+  if (result != 0) {
+    if (is_disk_full_errno(error)) throw DiskFullError(path, std::strerror(error));
+    throw std::runtime_error(path + ": fsync failed: " + std::strerror(error));
+  }
+}
+
+}  // namespace
+
+ResultsDb::ResultsDb(std::unique_ptr<State> state) : state_(std::move(state)) {}
+ResultsDb::ResultsDb(ResultsDb&&) noexcept = default;
+ResultsDb& ResultsDb::operator=(ResultsDb&&) noexcept = default;
+ResultsDb::~ResultsDb() = default;
+
+std::vector<std::string> ResultsDb::staging_files(const std::string& staging_path) {
+  return {staging_path, staging_path + "-wal", staging_path + "-shm", staging_path + "-journal"};
+}
+
+ResultsDb ResultsDb::create(const std::string& staging_path) {
+  std::error_code error;
+  for (const std::string& f : staging_files(staging_path)) fs::remove(f, error);
+  fs::create_directories(fs::path(staging_path).parent_path(), error);
+  auto state = std::make_unique<State>();
+  state->path = staging_path;
+  const int code = sqlite3_open_v2(staging_path.c_str(), &state->db,
+                                   SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, nullptr);
+  if (code != SQLITE_OK) state->fail(code, "cannot create the results database");
+  state->exec("PRAGMA journal_mode=WAL; PRAGMA synchronous=NORMAL;");
+  state->exec(schema());
+  Row(*state, state->statement("INSERT INTO run VALUES (?, ?)"))
+      .text("schema")
+      .text(std::to_string(kResultsDbSchema))
+      .insert();
+  for (const eval::Method m : eval::kAllMethods) {
+    Row(*state, state->statement("INSERT INTO methods VALUES (?, ?, ?)"))
+        .integer(method_id(m))
+        .text(eval::name(m))
+        .text(eval::title(m))
+        .insert();
+  }
+  for (const eval::Verdict v : {eval::Verdict::kCorrect, eval::Verdict::kWrong, eval::Verdict::kNotJudged}) {
+    Row(*state, state->statement("INSERT INTO verdicts VALUES (?, ?)"))
+        .integer(verdict_id(v))
+        .text(eval::verdict_name(v))
+        .insert();
+  }
+  return ResultsDb(std::move(state));
+}
+
+void ResultsDb::add_pair(int index, const eval::PairFile& file) {
+  State& st = *state_;
+  st.begin();
+  Row(st, st.statement("INSERT INTO pairs VALUES " + placeholders(20)))
+      .integer(index)
+      .text(file.a.id)
+      .text(file.b.id)
+      .integer(1)
+      .null()
+      .text(file.a.model_class)
+      .text(file.b.model_class)
+      .integer(file.scored ? 1 : 0)
+      .integer(static_cast<long long>(file.a.features.size()))
+      .integer(static_cast<long long>(file.b.features.size()))
+      .integer(file.electors)
+      .integer(file.mirror_electors)
+      .integer(file.tree_nodes)
+      .integer(file.truncated ? 1 : 0)
+      .text(file.truncation_reason)
+      .integer(file.search.step)
+      .real(file.search.epsilon_c)
+      .real(file.search.epsilon_rd)
+      .integer(file.search.elector_min_level)
+      .text(file.fingerprint)
+      .insert();
+  insert_features(st, file.a);
+  insert_features(st, file.b);
+  for (const auto& [method, result] : file.methods) {
+    for (std::size_t rank = 0; rank < result.pairs.size(); ++rank) {
+      const eval::PairMatch& m = result.pairs[rank];
+      Row(st, st.statement("INSERT INTO matches VALUES " + placeholders(9)))
+          .integer(index)
+          .integer(method_id(method))
+          .integer(static_cast<long long>(rank))
+          .integer(m.p)
+          .integer(m.q)
+          .integer(m.votes)
+          .null()
+          .real(m.confidence)
+          .integer(verdict_id(m.verdict))
+          .insert();
+    }
+    if (result.counts) insert_counts(st, index, method, *result.counts);
+  }
+  for (const LevelStatistics& l : file.levels) {
+    Row row(st, st.statement("INSERT INTO levels VALUES " + placeholders(7 + kPruningTestCount)));
+    row.integer(index).integer(l.level).integer(l.candidates);
+    for (const std::int64_t r : l.rejected) row.integer(r);
+    row.integer(l.t4_degenerate).integer(l.tree_nodes).integer(l.pairs_in_sets).integer(l.correct_pairs);
+    row.insert();
+  }
+  if (++st.pairs_in_transaction >= kPairsPerTransaction) st.commit();
+}
+
+void ResultsDb::add_failed_pair(int index, const std::string& a, const std::string& b,
+                                const std::string& error) {
+  State& st = *state_;
+  st.begin();
+  Row row(st, st.statement("INSERT INTO pairs VALUES " + placeholders(20)));
+  row.integer(index).text(a).text(b).integer(0).text(error);
+  for (int k = 0; k < 15; ++k) row.null();
+  row.insert();
+  if (++st.pairs_in_transaction >= kPairsPerTransaction) st.commit();
+}
+
+void ResultsDb::add_models(const std::vector<eval::ModelRecord>& records) {
+  State& st = *state_;
+  st.begin();
+  for (const eval::ModelRecord& r : records) {
+    Row row(st, st.statement("INSERT INTO models VALUES " + placeholders(12)));
+    row.text(r.id).text(r.model_class).text(r.mesh).integer(r.ok ? 1 : 0);
+    if (r.ok) {
+      row.null().null().integer(r.features).integer(r.junctions).integer(r.landmarks);
+      row.integer(r.labelled_features).real(r.coverage).text(r.skeleton_cache_key);
+    } else {
+      row.text(r.stage).text(r.reason);
+      for (int k = 0; k < 6; ++k) row.null();
+    }
+    row.insert();
+  }
+  st.commit();
+}
+
+void ResultsDb::add_collection(const std::vector<const eval::CollectionEntry*>& entries) {
+  State& st = *state_;
+  st.begin();
+  const eval::Method method = eval::Method::kCollectionConsistency;
+  for (const eval::CollectionEntry* e : entries) {
+    sqlite3_stmt* find = st.statement("SELECT pair_id FROM pairs WHERE a = ? AND b = ?");
+    sqlite3_bind_text(find, 1, e->a.c_str(), static_cast<int>(e->a.size()), SQLITE_TRANSIENT);
+    sqlite3_bind_text(find, 2, e->b.c_str(), static_cast<int>(e->b.size()), SQLITE_TRANSIENT);
+    if (sqlite3_step(find) != SQLITE_ROW) {
+      throw std::runtime_error(st.path + ": the collection stage answers pair " + e->a + "__" +
+                               e->b + ", which the database does not hold");
+    }
+    const int pair_id = sqlite3_column_int(find, 0);
+    sqlite3_reset(find);
+    for (std::size_t rank = 0; rank < e->pairs.size(); ++rank) {
+      const eval::CollectionMatch& m = e->pairs[rank];
+      Row(st, st.statement("INSERT INTO matches VALUES " + placeholders(9)))
+          .integer(pair_id)
+          .integer(method_id(method))
+          .integer(static_cast<long long>(rank))
+          .integer(m.p)
+          .integer(m.q)
+          .null()
+          .integer(m.support)
+          .real(m.confidence)
+          .integer(verdict_id(m.verdict))
+          .insert();
+    }
+    if (e->counts) insert_counts(st, pair_id, method, *e->counts);
+  }
+  st.commit();
+}
+
+void ResultsDb::add_summary(const eval::Summary& s) {
+  State& st = *state_;
+  st.begin();
+  const std::vector<std::pair<std::string, std::string>> run = {
+      {"name", s.name},
+      {"method", eval::name(s.method)},
+      {"models", std::to_string(s.models)},
+      {"pairs", std::to_string(s.pairs)},
+      {"pairs_matched", std::to_string(s.pairs_matched)},
+      {"scored_pairs", std::to_string(s.scored_pairs)},
+      {"options", s.options.dump()}};
+  for (const auto& [key, value] : run) {
+    Row(st, st.statement("INSERT INTO run VALUES (?, ?)")).text(key).text(value).insert();
+  }
+  for (const auto& [method, figures] : s.methods) {
+    const eval::MatchCounts& c = figures.pooled.counts;
+    Row(st, st.statement("INSERT INTO method_figures VALUES " + placeholders(10)))
+        .text(method)
+        .integer(figures.pooled.pairs)
+        .integer(c.correct)
+        .integer(c.judged)
+        .integer(c.returned)
+        .integer(c.ground_truth)
+        .real(c.precision())
+        .real(c.recall())
+        .real(c.strict_precision())
+        .integer(figures.empty_pairs)
+        .insert();
+  }
+  for (const auto& [classes, by_method] : s.classes) {
+    for (const auto& [method, figures] : by_method) {
+      const eval::MatchCounts& c = figures.counts;
+      Row(st, st.statement("INSERT INTO class_figures VALUES " + placeholders(10)))
+          .text(classes)
+          .text(method)
+          .integer(figures.pairs)
+          .integer(c.correct)
+          .integer(c.judged)
+          .integer(c.returned)
+          .integer(c.ground_truth)
+          .real(c.precision())
+          .real(c.recall())
+          .real(c.strict_precision())
+          .insert();
+    }
+  }
+  st.commit();
+}
+
+void ResultsDb::finish(const std::string& final_path) {
+  State& st = *state_;
+  st.commit();
+  for (auto& [sql, statement] : st.statements) sqlite3_reset(statement);  // none in progress
+  const std::string temporary = final_path + ".vacuum";
+  std::error_code error;
+  fs::remove(temporary, error);
+  // VACUUM INTO writes a fresh copy of the content in primary-key order: the same content gives
+  // the same bytes, however the staging file grew.
+  sqlite3_stmt* vacuum = st.statement("VACUUM INTO ?");
+  sqlite3_bind_text(vacuum, 1, temporary.c_str(), static_cast<int>(temporary.size()), SQLITE_TRANSIENT);
+  const int code = sqlite3_step(vacuum);
+  if (code != SQLITE_DONE) {
+    fs::remove(temporary, error);
+    st.fail(code, "cannot write " + temporary);
+  }
+  const std::string staging = st.path;
+  state_.reset();  // closes the staging database
+  fsync_file(temporary);
+  fs::rename(temporary, final_path, error);
+  if (error) throw std::runtime_error(final_path + ": cannot move the results database into place: " + error.message());
+  for (const std::string& f : staging_files(staging)) fs::remove(f, error);
+}
+
+}  // namespace evbatch::pipeline
