@@ -45,6 +45,24 @@ void ReportOptions::validate() const {
   if (vote_tooltip_cells < 0) throw std::invalid_argument("render_report: vote_tooltip_cells must be >= 0");
 }
 
+ReportPair report_pair_of(const std::string& file_name, const PairFile& pair,
+                          const CollectionEntry* collection) {
+  ReportPair out;
+  out.file = file_name;
+  out.a = pair.a.id;
+  out.b = pair.b.id;
+  out.scored = pair.scored;
+  out.truncated = pair.truncated;
+  out.electors = pair.electors;
+  for (const auto& [method, result] : pair.methods) {
+    if (result.counts) out.counts[name(method)] = *result.counts;
+  }
+  if (collection != nullptr && collection->counts) {
+    out.counts[name(Method::kCollectionConsistency)] = *collection->counts;
+  }
+  return out;
+}
+
 ReportResult render_report(const RunView& view, const ReportMeshProvider& mesh_for_model,
                            const ReportOptions& options) {
   const auto start = std::chrono::steady_clock::now();
@@ -91,21 +109,18 @@ ReportResult render_report(const RunView& view, const ReportMeshProvider& mesh_f
     heat.classes.push_back(models[heat.order[k]].model_class);
   }
 
-  // Pair files, sorted by name; the pair's models must be listed.
-  std::vector<fs::path> pair_files(view.pair_files.begin(), view.pair_files.end());
-  std::sort(pair_files.begin(), pair_files.end());
+  // Pairs, sorted by file name; the pair's models must be listed.
+  std::vector<const ReportPair*> pairs;
+  for (const ReportPair& p : view.pairs) pairs.push_back(&p);
+  std::sort(pairs.begin(), pairs.end(),
+            [](const ReportPair* x, const ReportPair* y) { return x->file < y->file; });
+  const bool pair_pages = options.write_pair_pages && static_cast<bool>(view.load_pair);
   std::set<int> models_in_pairs;
-  std::vector<std::pair<int, int>> pair_models(pair_files.size(), {-1, -1});
-  for (std::size_t k = 0; k < pair_files.size(); ++k) {
-    const std::string stem = pair_files[k].stem().string();
-    const auto split = stem.find("__");
-    const auto ia =
-        split == std::string::npos ? model_index.end() : model_index.find(stem.substr(0, split));
-    const auto ib =
-        split == std::string::npos ? model_index.end() : model_index.find(stem.substr(split + 2));
+  std::vector<std::pair<int, int>> pair_models(pairs.size(), {-1, -1});
+  for (std::size_t k = 0; k < pairs.size(); ++k) {
+    const auto ia = model_index.find(pairs[k]->a), ib = model_index.find(pairs[k]->b);
     if (ia == model_index.end() || ib == model_index.end()) {
-      result.problems.push_back(pair_files[k].string() +
-                                ": names no pair of listed models; skipped");
+      result.problems.push_back(pairs[k]->file + ": names no pair of listed models; skipped");
       continue;
     }
     pair_models[k] = {ia->second, ib->second};
@@ -115,7 +130,7 @@ ReportResult render_report(const RunView& view, const ReportMeshProvider& mesh_f
 
   // Skeletons, silhouettes and 3D display proxies of the models that have pair pages.
   std::vector<std::pair<std::string, std::string>> display_assets;
-  if (options.write_pair_pages) {
+  if (pair_pages) {
     for (const int i : models_in_pairs) {
       Model& m = models[i];
       const fs::path skeleton_path = "skeletons/" + m.id + ".json";
@@ -164,7 +179,7 @@ ReportResult render_report(const RunView& view, const ReportMeshProvider& mesh_f
   }
 
   const Writer writer{&result};
-  if (options.write_pair_pages) {
+  if (pair_pages) {
     for (const ReportAsset& asset : report_assets()) writer.write(asset.path, std::string(asset.bytes));
     for (auto& [path, bytes] : display_assets) writer.write(path, std::move(bytes));
   }
@@ -175,35 +190,29 @@ ReportResult render_report(const RunView& view, const ReportMeshProvider& mesh_f
   }
 
   std::vector<std::size_t> valid_pairs;
-  for (std::size_t k = 0; k < pair_files.size(); ++k) {
+  for (std::size_t k = 0; k < pairs.size(); ++k) {
     if (pair_models[k].first >= 0) valid_pairs.push_back(k);
   }
+  const auto stem_of = [&](std::size_t k) { return fs::path(pairs[k]->file).stem().string(); };
   for (std::size_t v = 0; v < valid_pairs.size(); ++v) {
     const std::size_t k = valid_pairs[v];
-    const fs::path& path = pair_files[k];
-    const PairFile pair = view.load_pair(path.string());
-    const auto found = collection_of.find(pair.a.id + "|" + pair.b.id);
-    const CollectionEntry* collection = found != collection_of.end() ? &found->second : nullptr;
+    const ReportPair& pair = *pairs[k];
     const auto [ia, ib] = pair_models[k];
     Cell cell;
-    cell.stem = path.stem().string();
+    cell.stem = stem_of(k);
     cell.scored = pair.scored;
     cell.truncated = pair.truncated;
     cell.electors = pair.electors;
-    for (const auto& [method, result] : pair.methods) {
-      if (result.counts) cell.methods[name(method)] = counts_of(*result.counts);
-    }
-    if (collection != nullptr && collection->counts) {
-      cell.methods[name(Method::kCollectionConsistency)] = counts_of(*collection->counts);
-    }
-    if (options.write_pair_pages && models[ia].drawable && models[ib].drawable) {
+    for (const auto& [method, counts] : pair.counts) cell.methods[method] = counts_of(counts);
+    if (pair_pages && models[ia].drawable && models[ib].drawable) {
+      const PairFile file = view.load_pair(pair.file);
+      const auto found = collection_of.find(pair.a + "|" + pair.b);
+      const CollectionEntry* collection = found != collection_of.end() ? &found->second : nullptr;
       PairNav nav;
-      if (v > 0)
-        nav.previous = url_escape(pair_files[valid_pairs[v - 1]].stem().string()) + ".html";
-      if (v + 1 < valid_pairs.size())
-        nav.next = url_escape(pair_files[valid_pairs[v + 1]].stem().string()) + ".html";
+      if (v > 0) nav.previous = url_escape(stem_of(valid_pairs[v - 1])) + ".html";
+      if (v + 1 < valid_pairs.size()) nav.next = url_escape(stem_of(valid_pairs[v + 1])) + ".html";
       writer.write("pairs/" + cell.stem + ".html",
-                   pair_page(pair, collection, models[ia], models[ib], nav, elector_min_level,
+                   pair_page(file, collection, models[ia], models[ib], nav, elector_min_level,
                              final_method, options));
       cell.has_page = true;
       ++result.pair_pages;

@@ -238,7 +238,7 @@ PairExecution execute_pairs(const RunConfig& config, const RunOptions& options,
                             const CacheAccess& cache, const std::vector<int>& model_indices,
                             const std::vector<std::pair<int, int>>& all_pairs,
                             const std::vector<int>& pair_indices, const fs::path& out_dir,
-                            ResultsDb* db, Progress& progress) {
+                            bool pair_files, ResultsDb* db, Progress& progress) {
   ModelStageContext context{&config, cache.cache.get(), options.executable, cache.scratch_dir};
   const int model_count = static_cast<int>(model_indices.size());
   const int pair_count = static_cast<int>(pair_indices.size());
@@ -308,7 +308,7 @@ PairExecution execute_pairs(const RunConfig& config, const RunOptions& options,
       // Written here, in parallel (every name is already in the marker), not by the in-order
       // writer: a result waiting in the sequencer for an earlier pair (one whose model is still
       // being extracted) then holds its counts, not its 15 kB file.
-      if (outcome.ok) write_pair_file(path, *outcome.file);
+      if (outcome.ok && pair_files) write_pair_file(path, *outcome.file);
     }
     // The writer stores the rest in the results database; the vote matrix is only in the file.
     if (db == nullptr) {
@@ -375,7 +375,7 @@ void PairTotals::add(const PairOutcome& o) {
     match_seconds += o.match_seconds;
   }
   ++matched;
-  answered.push_back({o.a, o.b, o.scored, o.answer});
+  answered.push_back({o.a, o.b, o.scored, o.truncated, o.electors, o.answer});
   electors += o.electors;
   truncated += o.truncated ? 1 : 0;
   ++search_steps[o.search_step];
@@ -417,7 +417,9 @@ RunReport write_run_outputs(const RunConfig& config, OutputDir& dir,
   // Every file this writes is listed in the folder's marker first; `written` is what exists at
   // the end (the pair files are already there).
   std::set<std::string> written;
-  for (const PairTotals::Answered& a : totals.answered) written.insert("pairs/" + pair_file_name(a.a, a.b));
+  if (totals.pair_files) {
+    for (const PairTotals::Answered& a : totals.answered) written.insert("pairs/" + pair_file_name(a.a, a.b));
+  }
   {
     std::vector<std::string> ids;
     for (const ModelOutputs& m : models) ids.push_back(m.id);
@@ -566,7 +568,8 @@ RunReport write_run_outputs(const RunConfig& config, OutputDir& dir,
                      {"matching", options_to_json(config.matching)},
                      {"collection", options_to_json(config.collection)},
                      {"eval", options_to_json(config.eval)},
-                     {"report", options_to_json(config.report)}};
+                     {"report", options_to_json(config.report)},
+                     {"outputs", options_to_json(config.outputs)}};
   // results.sqlite: the pairs are in already; the models and the pooled figures complete it.
   {
     std::vector<eval::ModelRecord> records;
@@ -588,16 +591,21 @@ RunReport write_run_outputs(const RunConfig& config, OutputDir& dir,
   std::map<std::string, std::string> mesh_paths;
   for (const ModelSpec& m : config.models) mesh_paths[m.id] = m.mesh;
   eval::ReportOptions report_options;
-  report_options.write_pair_pages = config.report.pair_pages;
+  report_options.write_pair_pages = config.report.pair_pages && totals.pair_files;
   try {
     if (config.report.enabled) {
+      if (config.report.pair_pages && !totals.pair_files) {
+        progress.log("report: no pair pages: this run writes no pair files (" +
+                     std::to_string(models.size()) + " models > outputs.pair_files_max_models " +
+                     std::to_string(config.outputs.pair_files_max_models) + ")");
+      }
       eval::RunView view;
       view.summary = summary;
       for (const ModelOutputs& m : models) {
         view.models.push_back(m.record);
         // Skeletons and display proxies are drawn on pair pages only (and are large: ~1 MB a
         // parsed skeleton), so without pair pages they are not loaded.
-        if (!m.ok || !config.report.pair_pages) continue;
+        if (!m.ok || !report_options.write_pair_pages) continue;
         view.skeletons[m.id] = json::parse(m.skeleton_json);
         if (!m.display_json.empty()) {
           view.displays[m.id] = eval::display_from_json(json::parse(m.display_json),
@@ -605,10 +613,23 @@ RunReport write_run_outputs(const RunConfig& config, OutputDir& dir,
         }
       }
       view.collection_pairs = std::move(collection_entries);
+      std::map<std::pair<std::string, std::string>, const eval::ScoredPair*> scored_of;
+      for (const eval::ScoredPair& s : scored) scored_of[{s.a, s.b}] = &s;
       for (const PairTotals::Answered& a : totals.answered) {
-        view.pair_files.push_back("pairs/" + pair_file_name(a.a, a.b));
+        eval::ReportPair pair;
+        pair.file = "pairs/" + pair_file_name(a.a, a.b);
+        pair.a = a.a;
+        pair.b = a.b;
+        pair.scored = a.scored;
+        pair.truncated = a.truncated;
+        pair.electors = a.electors;
+        const auto found = scored_of.find({a.a, a.b});
+        if (found != scored_of.end()) pair.counts = found->second->by_method;
+        view.pairs.push_back(std::move(pair));
       }
-      view.load_pair = [&](const std::string& name) { return read_pair_file((out_dir / name).string()); };
+      if (totals.pair_files) {
+        view.load_pair = [&](const std::string& name) { return read_pair_file((out_dir / name).string()); };
+      }
       const eval::ReportResult html = eval::render_report(
           view,
           [&](const std::string& id) -> std::optional<eval::ReportMesh> {
@@ -693,9 +714,10 @@ RunReport run_batch(const RunConfig& config, const RunOptions& options) {
   OutputDir dir = OutputDir::claim(dir_path, {"shards"});
   const fs::path out_dir(dir_path);
   // Listed before anything is written, so a killed run leaves nothing unlisted; a resumed run
-  // keeps its pair files (each is checked again before it is reused).
+  // keeps its pair files (each is checked again before it is reused). Shards always write theirs.
+  const bool pair_files = sharded || writes_pair_files(config);
   std::set<std::string> pair_names;
-  for (int k : pair_indices) {
+  for (int k : pair_files ? pair_indices : std::vector<int>{}) {
     pair_names.insert("pairs/" + pair_file_name(config.models[all_pairs[k].first].id,
                                                 config.models[all_pairs[k].second].id));
   }
@@ -726,7 +748,8 @@ RunReport run_batch(const RunConfig& config, const RunOptions& options) {
   std::optional<ResultsDb> db;
   if (!sharded) db = ResultsDb::create(results_db_staging_path(dir_path));
   PairExecution run = execute_pairs(config, options, cache, model_indices, all_pairs, pair_indices,
-                                    out_dir, db ? &*db : nullptr, progress);
+                                    out_dir, pair_files, db ? &*db : nullptr, progress);
+  run.totals.pair_files = pair_files;
 
   std::vector<ModelOutputs> outputs;
   RunFigures figures;

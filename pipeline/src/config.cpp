@@ -124,7 +124,7 @@ std::string substitute_stem(std::string text, const std::string& stem) {
 
 RunConfig parse_config(const json& j, const std::string& source, const std::string& base_dir) {
   check_keys(j, {"name", "models", "pairs", "output_dir", "cache_dir", "skeleton", "matching",
-                 "collection", "eval", "report"},
+                 "collection", "eval", "report", "outputs"},
              source, "");
   RunConfig config;
   config.source = source;
@@ -249,6 +249,8 @@ RunConfig parse_config(const json& j, const std::string& source, const std::stri
   if (j.contains("eval")) read_options(j["eval"], source, "/eval", config.eval);
   validated(source, "/eval", [&] { config.eval.validate(); });
   if (j.contains("report")) read_options(j["report"], source, "/report", config.report);
+  if (j.contains("outputs")) read_options(j["outputs"], source, "/outputs", config.outputs);
+  validated(source, "/outputs", [&] { config.outputs.validate(); });
   return config;
 }
 
@@ -267,6 +269,10 @@ RunConfig load_config(const std::string& path) {
   }
   const std::string base_dir = fs::absolute(fs::path(path)).parent_path().string();
   return parse_config(j, path, base_dir);
+}
+
+bool writes_pair_files(const RunConfig& config) {
+  return static_cast<long long>(config.models.size()) <= config.outputs.pair_files_max_models;
 }
 
 std::vector<std::pair<int, int>> select_pairs(const RunConfig& config) {

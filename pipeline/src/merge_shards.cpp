@@ -203,21 +203,24 @@ RunReport run_merge(const RunConfig& config, const MergeOptions& options) {
     prepared.push_back(std::move(models[i]));
   }
 
-  // The outputs: pair files as the shards wrote them, then what a single run writes.
+  // The outputs: pair files as the shards wrote them (when the run keeps pair files), then what
+  // a single run writes.
+  const bool pair_files = writes_pair_files(config);
   std::set<std::string> pair_names = results_db_names();
   pair_names.insert("summary.json");
   for (const PairOutcome& o : outcomes) {
-    if (o.ok) pair_names.insert("pairs/" + pair_file_name(o.a, o.b));
+    if (o.ok && pair_files) pair_names.insert("pairs/" + pair_file_name(o.a, o.b));
   }
   dir.record(pair_names);
   dir.remove_previous(previous_report_files(dir));
   PairTotals totals;
+  totals.pair_files = pair_files;
   ResultsDb db = ResultsDb::create(results_db_staging_path(config.output_dir));
   for (std::size_t k = 0; k < outcomes.size(); ++k) {
     PairOutcome& o = outcomes[k];
     if (o.ok) {
       const std::string text = read_file(source_files[k]);
-      write_file_atomic((out_dir / "pairs" / pair_file_name(o.a, o.b)).string(), text);
+      if (pair_files) write_file_atomic((out_dir / "pairs" / pair_file_name(o.a, o.b)).string(), text);
       db.add_pair(static_cast<int>(k), eval::pair_file_from_json(json::parse(text), source_files[k]));
     } else {
       db.add_failed_pair(static_cast<int>(k), o.a, o.b, o.error);

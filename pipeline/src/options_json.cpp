@@ -178,6 +178,10 @@ void describe(V& v, ReportStageOptions& o) {
   v("pair_pages", o.pair_pages);
 }
 template <class V>
+void describe(V& v, OutputStageOptions& o) {
+  v("pair_files_max_models", o.pair_files_max_models);
+}
+template <class V>
 void describe(V& v, CollectionStageOptions& o) {
   v("enabled", o.enabled);
   v("direct_weight", o.consistency.direct_weight);
@@ -331,12 +335,22 @@ void read_options(const json& j, const std::string& source, const std::string& p
 }
 
 void read_options(const json& j, const std::string& source, const std::string& path,
+                  OutputStageOptions& options) {
+  read_any(j, source, path, options);
+}
+
+void OutputStageOptions::validate() const {
+  if (pair_files_max_models < 0) throw std::invalid_argument("outputs: pair_files_max_models must be >= 0");
+}
+
+void read_options(const json& j, const std::string& source, const std::string& path,
                   CollectionStageOptions& options) {
   read_any(j, source, path, options);
 }
 
 json options_to_json(const SkeletonStageOptions& options) { return write_any(options); }
 json options_to_json(const ReportStageOptions& options) { return write_any(options); }
+json options_to_json(const OutputStageOptions& options) { return write_any(options); }
 json options_to_json(const CollectionStageOptions& options) { return write_any(options); }
 json options_to_json(const mesh::SkeletonExtractionOptions& options) { return write_any(options); }
 json options_to_json(const MatchingOptions& options) { return write_any(options); }

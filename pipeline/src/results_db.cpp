@@ -390,6 +390,9 @@ void ResultsDb::add_collection(const std::vector<const eval::CollectionEntry*>& 
 void ResultsDb::add_summary(const eval::Summary& s) {
   State& st = *state_;
   st.begin();
+  // Which files accompany the database does not change it.
+  nlohmann::json options = s.options;
+  options.erase("outputs");
   const std::vector<std::pair<std::string, std::string>> run = {
       {"name", s.name},
       {"method", eval::name(s.method)},
@@ -397,7 +400,7 @@ void ResultsDb::add_summary(const eval::Summary& s) {
       {"pairs", std::to_string(s.pairs)},
       {"pairs_matched", std::to_string(s.pairs_matched)},
       {"scored_pairs", std::to_string(s.scored_pairs)},
-      {"options", s.options.dump()}};
+      {"options", options.dump()}};
   for (const auto& [key, value] : run) {
     Row(st, st.statement("INSERT INTO run VALUES (?, ?)")).text(key).text(value).insert();
   }

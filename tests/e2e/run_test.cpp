@@ -198,6 +198,36 @@ TEST(E2eRun, SmallZooRunAndCachedRerun) {
 // Skeletons do not depend on the executable (MCF's order is heap-independent), so the cache key
 // holds no executable hash: another build, here a copy of the binary with other bytes, reuses
 // every cached skeleton and writes the same outputs.
+// Above outputs.pair_files_max_models the run writes no pair files and no pair pages, and the
+// same results.sqlite, tables and collection.json; --resume then recomputes the pairs.
+TEST(E2eRun, WithoutPairFilesTheDatabaseAndTablesAreTheSame) {
+  REQUIRE_ZOO(meshes);
+  TempDir dir("no-pair-files");
+  const fs::path with = write_run_config(dir.path(), zoo_models(meshes), "zoo-e2e");
+  json config = read_json(with);
+  config["outputs"] = {{"pair_files_max_models", 2}};  // the run has three models
+  const fs::path without = dir / "without.json";
+  write_bytes(without, config.dump(1));
+  const fs::path cache = dir / "cache";
+  (void)run_ok(run_args(with, dir / "a", cache, 2), dir / "logs", dir / "a");
+  (void)run_ok(run_args(without, dir / "b", cache, 2), dir / "logs", dir / "b");
+  EXPECT_EQ(count_files(dir / "a" / "pairs", ".json"), 3);
+  EXPECT_FALSE(fs::exists(dir / "b" / "pairs"));
+  EXPECT_FALSE(fs::exists(dir / "b" / "report" / "pairs"));
+  EXPECT_TRUE(fs::exists(dir / "b" / "report" / "index.html"));
+  std::vector<std::string> same = {"results.sqlite", "collection.json", "models.json"};
+  for (const std::string& table : files_in(dir / "a" / "tables")) same.push_back("tables/" + table);
+  EXPECT_GT(same.size(), 10u);
+  for (const std::string& name : same) {
+    EXPECT_EQ(read_bytes(dir / "a" / name), read_bytes(dir / "b" / name)) << name;
+  }
+  std::vector<std::string> resume = run_args(without, dir / "b", cache, 1);
+  resume.push_back("--resume");
+  const json resumed = run_ok(resume, dir / "logs", dir / "b");
+  EXPECT_EQ(resumed.value("pairs_resumed", -1), 0);  // nothing to resume from
+  EXPECT_EQ(read_bytes(dir / "a" / "results.sqlite"), read_bytes(dir / "b" / "results.sqlite"));
+}
+
 TEST(E2eRun, ARebuiltBinaryReusesTheSkeletonCache) {
   REQUIRE_ZOO(meshes);
   TempDir dir("rebuilt");

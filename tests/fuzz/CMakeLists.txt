@@ -40,6 +40,7 @@ include(CGAL_Eigen3_support)
 find_package(nlohmann_json 3.2 REQUIRED)
 find_package(TBB REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(SQLite3 REQUIRED)
 
 # Sanitizers on everything under test; a UBSan report aborts so that libFuzzer records it.
 set(EVBATCH_FUZZ_SANITIZERS -fsanitize=address,undefined -fno-sanitize-recover=all
@@ -50,7 +51,7 @@ set(EVBATCH_FUZZ_SANITIZERS -fsanitize=address,undefined -fno-sanitize-recover=a
 # instrumentation. The copy takes REAL's source list, per-source compile options, include
 # directories, definitions, options, features and link libraries (evbatch ones replaced by their
 # fuzzed copies, which must be made first), so it follows REAL as that changes. Sources whose
-# file name matches EXCLUDE are left out, and so are generated ones (the report's embedded
+# file name or path below REAL's folder matches EXCLUDE are left out, and so are generated ones (the report's embedded
 # assets): no fuzzed reader reaches them, and leaving them out saves compile time; a reader that
 # comes to need one fails to link, naming the symbol. A static archive: each fuzzer links only
 # the objects it references.
@@ -66,8 +67,9 @@ function(evbatch_fuzz_library real)
   foreach(source IN LISTS sources)
     get_filename_component(file "${source}" ABSOLUTE BASE_DIR "${source_dir}")
     get_filename_component(name "${file}" NAME)
+    file(RELATIVE_PATH relative "${source_dir}" "${file}")
     get_source_file_property(generated "${file}" DIRECTORY "${source_dir}" GENERATED)
-    if(generated OR (ARG_EXCLUDE AND name MATCHES "${ARG_EXCLUDE}"))
+    if(generated OR (ARG_EXCLUDE AND (name MATCHES "${ARG_EXCLUDE}" OR relative MATCHES "${ARG_EXCLUDE}")))
       continue()
     endif()
     if(NOT EXISTS "${file}")
@@ -131,13 +133,14 @@ endfunction()
 evbatch_fuzz_library(evbatch_core)
 # The MCF skeleton extraction: no reader reaches it.
 evbatch_fuzz_library(evbatch_mesh EXCLUDE "^extract_skeleton")
-# Scoring, tables, the report and tagging: the landmarks and config readers need none of them.
+# Scoring, tables, the report and tagging: the landmarks and config readers need none of them
+# (the config checks the labelling options, so label_feature_nodes and text_format stay).
 evbatch_fuzz_library(evbatch_eval
-  EXCLUDE "report|tables|tagging|score_pair|label_feature|text_format")
+  EXCLUDE "report|tables|tagging|tag_leave|score_pair")
 evbatch_fuzz_library(evbatch_pipeline_io)
 # The run's stages and the CLI: the config reader needs none of them.
 evbatch_fuzz_library(evbatch_pipeline
-  EXCLUDE "stage|batch_run|extract_worker|tag_command|shard|merge|commands")
+  EXCLUDE "stage|batch_run|extract_worker|shard|merge|commands|results_db")
 
 add_custom_target(evbatch_fuzz)
 

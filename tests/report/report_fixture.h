@@ -45,16 +45,19 @@ inline RunView load_run_view(const std::filesystem::path& dir) {
     if (!fs::exists(display)) continue;
     view.displays[m.id] = display_from_json(read_json_file(display), display.string());
   }
-  if (fs::is_directory(dir / "pairs")) {
-    for (const auto& entry : fs::directory_iterator(dir / "pairs")) {
-      if (entry.is_regular_file() && entry.path().extension() == ".json") {
-        view.pair_files.push_back("pairs/" + entry.path().filename().string());
-      }
-    }
-  }
   view.load_pair = [dir](const std::string& name) {
     return pair_file_from_json(read_json_file(dir / name), (dir / name).string());
   };
+  if (fs::is_directory(dir / "pairs")) {
+    for (const auto& entry : fs::directory_iterator(dir / "pairs")) {
+      if (!entry.is_regular_file() || entry.path().extension() != ".json") continue;
+      const std::string name = "pairs/" + entry.path().filename().string();
+      const PairFile pair = view.load_pair(name);
+      const auto found = view.collection_pairs.find(pair.a.id + "|" + pair.b.id);
+      view.pairs.push_back(report_pair_of(
+          name, pair, found != view.collection_pairs.end() ? &found->second : nullptr));
+    }
+  }
   return view;
 }
 

@@ -74,7 +74,9 @@ int run_compatible(const CompatibleCommand& c) {
   const fs::path run(c.run_dir);
   const fs::path pair_file = run / "pairs" / (c.pair + ".json");
   if (!fs::is_regular_file(pair_file)) {
-    throw UsageError("--pair " + c.pair + ": " + pair_file.string() + " does not exist");
+    throw UsageError("--pair " + c.pair + ": " + pair_file.string() +
+                     " does not exist (a run of more models than outputs.pair_files_max_models "
+                     "writes no pair files)");
   }
   const eval::PairFile pair = read_pair_file(pair_file.string());
   const eval::Method method = eval::method_from_name(c.method).value_or(eval::Method::kElectorsVoting);

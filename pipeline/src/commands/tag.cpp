@@ -167,7 +167,8 @@ int run_leave_one_out(const TagCommand& args, eval::Method method) {
   const fs::path pairs_dir = fs::path(run_dir) / "pairs";
   if (!fs::is_directory(pairs_dir)) {
     throw UsageError("--run " + run_dir + ": " + pairs_dir.string() +
-                     " is not a folder (is this a finished run?)");
+                     " is not a folder (is this a finished run? A run of more models than "
+                     "outputs.pair_files_max_models writes no pair files)");
   }
   std::vector<fs::path> files;
   for (const auto& entry : fs::directory_iterator(pairs_dir)) {

@@ -12,6 +12,7 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <cstdint>
 #include <functional>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -35,6 +36,20 @@ struct ReportMesh {
 using ReportMeshProvider = std::function<std::optional<ReportMesh>(const std::string& model_id)>;
 
 // What the report shows: the contents of the run's files, as the pipeline holds them.
+// One matched pair of the run as the index shows it (its heatmap cell).
+struct ReportPair {
+  std::string file;  // "pairs/<A>__<B>.json": its page is made from this file
+  std::string a, b;  // model ids
+  bool scored = false;
+  bool truncated = false;
+  std::int64_t electors = 0;
+  std::map<std::string, MatchCounts> counts;  // by method name (scored pairs), the collection stage's too
+};
+
+// A pair's ReportPair from its file and the collection stage's answer for it (or null).
+[[nodiscard]] ReportPair report_pair_of(const std::string& file_name, const PairFile& pair,
+                                        const CollectionEntry* collection);
+
 struct RunView {
   Summary summary;                  // summary.json
   std::vector<ModelRecord> models;  // models.json
@@ -51,8 +66,10 @@ struct RunView {
   };
 
   std::map<std::string, Display> displays;
-  // Pair files ("pairs/<A>__<B>.json"), and how to read one (it may throw; the error names it).
-  std::vector<std::string> pair_files;
+  // The run's matched pairs, in any order.
+  std::vector<ReportPair> pairs;
+  // How to read a pair file (it may throw; the error names it), for the pair pages; empty when
+  // the run wrote no pair files (no pair pages then).
   std::function<PairFile(const std::string& pair_file)> load_pair;
 };
 

@@ -76,6 +76,8 @@ struct PairTotals {
   struct Answered {
     std::string a, b;  // model ids
     bool scored = false;
+    bool truncated = false;
+    std::int64_t electors = 0;
     PairAnswer answer;
   };
   std::vector<Answered> answered;          // ok pairs, in order: the collection stage's input
@@ -87,6 +89,7 @@ struct PairTotals {
   std::int64_t electors = 0;
   int truncated = 0;
   std::map<int, int> search_steps;  // pairs per answering search step (match_feature_graphs.h)
+  bool pair_files = true;           // the pairs' files are in pairs/ (RunConfig::writes_pair_files)
   void add(const PairOutcome& outcome);  // outcome.match_seconds < 0 marks a resumed pair
 };
 

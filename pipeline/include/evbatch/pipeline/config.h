@@ -38,7 +38,11 @@ struct RunConfig {
   CollectionStageOptions collection;
   eval::LabellingOptions eval;
   ReportStageOptions report;
+  OutputStageOptions outputs;
 };
+
+// Whether a whole run of `config` writes pairs/<A>__<B>.json (OutputStageOptions).
+[[nodiscard]] bool writes_pair_files(const RunConfig& config);
 
 // Throws ConfigError (file and JSON path named) on any problem, including a missing file,
 // invalid JSON, duplicate ids, a glob that matches nothing and pair ids that are not models.

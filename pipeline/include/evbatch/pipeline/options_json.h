@@ -59,6 +59,18 @@ struct ReportStageOptions {
   bool pair_pages = true;  // one page per pair (off for very large runs: index and tiles only)
 };
 
+// Which per-pair files a run writes besides results.sqlite.
+struct OutputStageOptions {
+  // pairs/<A>__<B>.json are written when the run has at most this many models (0: never). They
+  // cost ~16 kB a pair; results.sqlite holds the same results but the vote matrices. Without them
+  // the report has no pair pages, --resume recomputes the pairs, and `tag --leave-one-out` and
+  // `compatible` have nothing to read. Shards always write theirs (the merge reads them).
+  int pair_files_max_models = 100;
+
+  // Throws std::invalid_argument ("outputs: <field> ...") for a negative limit.
+  void validate() const;
+};
+
 // Reads `json` (an object) into `options`, starting from its current values.
 void read_options(const nlohmann::json& json, const std::string& source, const std::string& path,
                   SkeletonStageOptions& options);
@@ -72,6 +84,8 @@ void read_options(const nlohmann::json& json, const std::string& source, const s
                   ReportStageOptions& options);
 void read_options(const nlohmann::json& json, const std::string& source, const std::string& path,
                   CollectionStageOptions& options);
+void read_options(const nlohmann::json& json, const std::string& source, const std::string& path,
+                  OutputStageOptions& options);
 
 [[nodiscard]] nlohmann::json options_to_json(const SkeletonStageOptions& options);
 [[nodiscard]] nlohmann::json options_to_json(const mesh::SkeletonExtractionOptions& options);
@@ -79,5 +93,6 @@ void read_options(const nlohmann::json& json, const std::string& source, const s
 [[nodiscard]] nlohmann::json options_to_json(const eval::LabellingOptions& options);
 [[nodiscard]] nlohmann::json options_to_json(const ReportStageOptions& options);
 [[nodiscard]] nlohmann::json options_to_json(const CollectionStageOptions& options);
+[[nodiscard]] nlohmann::json options_to_json(const OutputStageOptions& options);
 
 }  // namespace evbatch::pipeline
