@@ -376,6 +376,13 @@ void PairTotals::add(const PairOutcome& o) {
   }
   ++matched;
   answered.push_back({o.a, o.b, o.scored, o.truncated, o.electors, o.answer});
+  PairAnswer& answer = answered.back().answer;
+  const auto shared = [&](const std::string& id, std::shared_ptr<const std::vector<std::string>>& l) {
+    auto [it, inserted] = labels.emplace(id, l);
+    if (!inserted && *it->second == *l) l = it->second;
+  };
+  shared(o.a, answer.labels_a);
+  shared(o.b, answer.labels_b);
   electors += o.electors;
   truncated += o.truncated ? 1 : 0;
   ++search_steps[o.search_step];
@@ -454,7 +461,11 @@ RunReport write_run_outputs(const RunConfig& config, OutputDir& dir,
   std::map<std::string, eval::CollectionEntry> collection_entries;
   if (config.collection.enabled) {
     try {
-      CollectionStageResult collection = run_collection_stage(config, totals);
+      // The report's pair pages show each pair's entry; the database takes them as they come.
+      const bool keep_entries = config.report.enabled && config.report.pair_pages && totals.pair_files;
+      CollectionStageResult collection = run_collection_stage(
+          config, totals, keep_entries,
+          [&](const eval::CollectionEntry& entry) { db.add_collection_entry(entry); });
       for (eval::ScoredPair& s : scored) {
         const auto it = collection.counts.find({s.a, s.b});
         if (it != collection.counts.end()) s.by_method[collection_method] = it->second;
@@ -462,12 +473,6 @@ RunReport write_run_outputs(const RunConfig& config, OutputDir& dir,
         if (rated != collection.rated.end()) s.rated[collection_method] = rated->second;
       }
       put("collection.json", std::move(collection.text));
-      std::vector<const eval::CollectionEntry*> in_order;
-      for (const PairTotals::Answered& a : totals.answered) {
-        const auto found = collection.entries.find(a.a + "|" + a.b);
-        if (found != collection.entries.end()) in_order.push_back(&found->second);
-      }
-      db.add_collection(in_order);
       collection_entries = std::move(collection.entries);
       final_method = eval::Method::kCollectionConsistency;
       collection_seconds = collection.seconds;

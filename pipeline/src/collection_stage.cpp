@@ -11,7 +11,9 @@
 namespace evbatch::pipeline {
 using nlohmann::json;
 
-CollectionStageResult run_collection_stage(const RunConfig& config, const PairTotals& totals) {
+CollectionStageResult run_collection_stage(
+    const RunConfig& config, const PairTotals& totals, bool keep_entries,
+    const std::function<void(const eval::CollectionEntry&)>& on_entry) {
   const auto start = std::chrono::steady_clock::now();
   std::map<std::string, int> index;
   for (const ModelSpec& m : config.models) index.emplace(m.id, static_cast<int>(index.size()));
@@ -49,7 +51,7 @@ CollectionStageResult run_collection_stage(const RunConfig& config, const PairTo
         static_cast<std::size_t>(answer.kept) == direct && answer.pairs.size() == direct ? 0 : 1;
 
     eval::PairScore score;
-    if (r.scored) score = eval::score_pair(r.answer.labels_a, r.answer.labels_b, returned);
+    if (r.scored) score = eval::score_pair(*r.answer.labels_a, *r.answer.labels_b, returned);
     eval::CollectionEntry entry;
     entry.a = r.a;
     entry.b = r.b;
@@ -67,8 +69,8 @@ CollectionStageResult run_collection_stage(const RunConfig& config, const PairTo
       const double confidence =
           most_support > 0 ? std::min(1.0, static_cast<double>(m.votes) / most_support) : 0.0;
       if (r.scored) rated.push_back({confidence, score.verdicts[i]});
-      entry.pairs.push_back({m.p, m.q, m.votes, confidence, r.answer.labels_a.at(m.p),
-                             r.answer.labels_b.at(m.q),
+      entry.pairs.push_back({m.p, m.q, m.votes, confidence, r.answer.labels_a->at(m.p),
+                             r.answer.labels_b->at(m.q),
                              r.scored ? score.verdicts[i] : eval::Verdict::kNotJudged});
     }
     if (r.scored) {
@@ -77,8 +79,11 @@ CollectionStageResult run_collection_stage(const RunConfig& config, const PairTo
       result.rated[{r.a, r.b}] = std::move(rated);
     }
     file.add(entry);
-    const std::string key = r.a + "|" + r.b;
-    result.entries[key] = std::move(entry);
+    if (on_entry) on_entry(entry);
+    if (keep_entries) {
+      const std::string key = r.a + "|" + r.b;
+      result.entries[key] = std::move(entry);
+    }
   }
   result.text = file.finish(result.pairs_changed);
   result.seconds =

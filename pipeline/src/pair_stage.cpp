@@ -175,8 +175,8 @@ PairOutcome pair_outcome(int sequence, const eval::PairFile& file) {
   for (const auto& [method, result] : file.methods) {
     if (result.counts) out.scored_pair.by_method[eval::name(method)] = *result.counts;
   }
-  out.answer.labels_a = file.a.labels();
-  out.answer.labels_b = file.b.labels();
+  out.answer.labels_a = std::make_shared<const std::vector<std::string>>(file.a.labels());
+  out.answer.labels_b = std::make_shared<const std::vector<std::string>>(file.b.labels());
   out.answer.features_a = static_cast<int>(file.a.features.size());
   out.answer.features_b = static_cast<int>(file.b.features.size());
   out.answer.junctions_a = file.a.junction_count();

@@ -354,37 +354,35 @@ void ResultsDb::add_models(const std::vector<eval::ModelRecord>& records) {
   st.commit();
 }
 
-void ResultsDb::add_collection(const std::vector<const eval::CollectionEntry*>& entries) {
+void ResultsDb::add_collection_entry(const eval::CollectionEntry& e) {
   State& st = *state_;
   st.begin();
-  const eval::Method method = eval::Method::kCollectionConsistency;
-  for (const eval::CollectionEntry* e : entries) {
-    sqlite3_stmt* find = st.statement("SELECT pair_id FROM pairs WHERE a = ? AND b = ?");
-    sqlite3_bind_text(find, 1, e->a.c_str(), static_cast<int>(e->a.size()), SQLITE_TRANSIENT);
-    sqlite3_bind_text(find, 2, e->b.c_str(), static_cast<int>(e->b.size()), SQLITE_TRANSIENT);
-    if (sqlite3_step(find) != SQLITE_ROW) {
-      throw std::runtime_error(st.path + ": the collection stage answers pair " + e->a + "__" +
-                               e->b + ", which the database does not hold");
-    }
-    const int pair_id = sqlite3_column_int(find, 0);
-    sqlite3_reset(find);
-    for (std::size_t rank = 0; rank < e->pairs.size(); ++rank) {
-      const eval::CollectionMatch& m = e->pairs[rank];
-      Row(st, st.statement("INSERT INTO matches VALUES " + placeholders(9)))
-          .integer(pair_id)
-          .integer(method_id(method))
-          .integer(static_cast<long long>(rank))
-          .integer(m.p)
-          .integer(m.q)
-          .null()
-          .integer(m.support)
-          .real(m.confidence)
-          .integer(verdict_id(m.verdict))
-          .insert();
-    }
-    if (e->counts) insert_counts(st, pair_id, method, *e->counts);
+  sqlite3_stmt* find = st.statement("SELECT pair_id FROM pairs WHERE a = ? AND b = ?");
+  sqlite3_bind_text(find, 1, e.a.c_str(), static_cast<int>(e.a.size()), SQLITE_TRANSIENT);
+  sqlite3_bind_text(find, 2, e.b.c_str(), static_cast<int>(e.b.size()), SQLITE_TRANSIENT);
+  if (sqlite3_step(find) != SQLITE_ROW) {
+    throw std::runtime_error(st.path + ": the collection stage answers pair " + e.a + "__" + e.b +
+                             ", which the database does not hold");
   }
-  st.commit();
+  const int pair_id = sqlite3_column_int(find, 0);
+  sqlite3_reset(find);
+  const eval::Method method = eval::Method::kCollectionConsistency;
+  for (std::size_t rank = 0; rank < e.pairs.size(); ++rank) {
+    const eval::CollectionMatch& m = e.pairs[rank];
+    Row(st, st.statement("INSERT INTO matches VALUES " + placeholders(9)))
+        .integer(pair_id)
+        .integer(method_id(method))
+        .integer(static_cast<long long>(rank))
+        .integer(m.p)
+        .integer(m.q)
+        .null()
+        .integer(m.support)
+        .real(m.confidence)
+        .integer(verdict_id(m.verdict))
+        .insert();
+  }
+  if (e.counts) insert_counts(st, pair_id, method, *e.counts);
+  if (++st.pairs_in_transaction >= kPairsPerTransaction) st.commit();
 }
 
 void ResultsDb::add_summary(const eval::Summary& s) {

@@ -14,7 +14,8 @@ RunConfig seven_models() {
 }
 
 PairTotals seven_answers(bool scored = true) {
-  const std::vector<std::string> labels = {"head_junction", "nose", "left_ear", "right_ear"};
+  const auto labels = std::make_shared<const std::vector<std::string>>(
+      std::vector<std::string>{"head_junction", "nose", "left_ear", "right_ear"});
   PairTotals totals;
   for (int a = 0; a < 7; ++a) {
     for (int b = a + 1; b < 7; ++b) {

@@ -92,7 +92,7 @@ void write_db(const fs::path& dir, const std::vector<int>& order) {
   entry.scored = true;
   entry.pairs = {{0, 0, 5, 1.0, "front_junction", "front_junction", eval::Verdict::kCorrect}};
   entry.counts = eval::MatchCounts{1, 1, 1, 2};
-  db.add_collection({&entry});
+  db.add_collection_entry(entry);
   eval::Summary summary;
   summary.name = "test";
   summary.methods["electors_voting"].pooled = {{4, 4, 4, 4}, 2};

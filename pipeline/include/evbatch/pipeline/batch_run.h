@@ -10,6 +10,7 @@
 
 #include <cstdint>
 #include <map>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <string>
@@ -81,6 +82,8 @@ struct PairTotals {
     PairAnswer answer;
   };
   std::vector<Answered> answered;          // ok pairs, in order: the collection stage's input
+  // Each model's labels, once: the answers of its pairs share them.
+  std::map<std::string, std::shared_ptr<const std::vector<std::string>>> labels;
   std::map<int, LevelStatistics> levels;  // by level
   std::vector<eval::Summary::FailedPair> failed_pairs;
   int matched = 0;

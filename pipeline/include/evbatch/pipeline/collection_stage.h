@@ -4,6 +4,7 @@
 // pairwise methods. Runs in write_run_outputs, so a single run, a resumed run and a merge of
 // shards give the same result.
 
+#include <functional>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -24,15 +25,18 @@ struct CollectionStageResult {
   // collection.json's bytes (eval::CollectionFileWriter): every pair's consistent answer with
   // verdicts.
   std::string text;
-  // Each pair's entry, by "a|b": what the report shows per pair.
+  // Each pair's entry, by "a|b" (with keep_entries): what the report's pair pages show.
   std::map<std::string, eval::CollectionEntry> entries;
   int pairs = 0;
   int pairs_changed = 0;  // pairs whose answer differs from electors voting's
   double seconds = 0.0;
 };
 
-// `totals.answered` in pair order; models indexed in config order.
-[[nodiscard]] CollectionStageResult run_collection_stage(const RunConfig& config,
-                                                         const PairTotals& totals);
+// `totals.answered` in pair order; models indexed in config order. Each pair's entry goes to
+// `on_entry` (when set) as it is made, in pair order, and is kept in `entries` only with
+// `keep_entries`.
+[[nodiscard]] CollectionStageResult run_collection_stage(
+    const RunConfig& config, const PairTotals& totals, bool keep_entries = true,
+    const std::function<void(const eval::CollectionEntry&)>& on_entry = {});
 
 }  // namespace evbatch::pipeline

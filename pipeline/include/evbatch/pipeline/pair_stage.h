@@ -2,6 +2,7 @@
 // Per model pair: electors voting and the baselines, scored against the labels.
 
 #include <nlohmann/json.hpp>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -17,7 +18,8 @@ namespace evbatch::pipeline {
 struct PairAnswer {
   std::vector<MatchedPair> pairs;  // electors voting's pairs (after refinement)
   int features_a = 0, junctions_a = 0, features_b = 0, junctions_b = 0;
-  std::vector<std::string> labels_a, labels_b;  // per feature node, "" = unlabelled
+  // Per feature node, "" = unlabelled; shared by every answer of a model (PairTotals::add).
+  std::shared_ptr<const std::vector<std::string>> labels_a, labels_b;
 };
 
 struct PairOutcome {

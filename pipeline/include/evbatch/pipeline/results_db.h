@@ -35,8 +35,8 @@ class ResultsDb {
   // A pair that could not be matched.
   void add_failed_pair(int index, const std::string& a, const std::string& b, const std::string& error);
   void add_models(const std::vector<eval::ModelRecord>& records);
-  // The collection stage's answer of each pair (matched to its pair by the model ids).
-  void add_collection(const std::vector<const eval::CollectionEntry*>& entries);
+  // The collection stage's answer of one pair (matched to its pair by the model ids).
+  void add_collection_entry(const eval::CollectionEntry& entry);
   // The pooled figures and the run's description (summary.json without its timings).
   void add_summary(const eval::Summary& summary);
   // Commits, writes the canonical copy to `final_path` (atomically: a temporary and a rename) and
