@@ -230,7 +230,7 @@ void publish_report(OutputDir& dir, const fs::path& staging, const eval::ReportR
 struct PairExecution {
   std::vector<PreparedModel> models;  // by config index; only model_indices are prepared
   PairTotals totals;
-  json pair_records = json::array();  // per pair in order: index, ids, ok, fingerprint or error
+  json pair_records = json::array();  // shards: per pair in order, index, ids, ok, fingerprint or error
   double pairs_stage_wall = 0.0;
 };
 
@@ -310,20 +310,13 @@ PairExecution execute_pairs(const RunConfig& config, const RunOptions& options,
       // being extracted) then holds its counts, not its 15 kB file.
       if (outcome.ok && pair_files) write_pair_file(path, *outcome.file);
     }
-    // The writer stores the rest in the results database; the vote matrix is only in the file.
-    if (db == nullptr) {
-      outcome.file.reset();
-    } else if (outcome.file) {
-      outcome.file->votes.clear();
-    }
+    if (db == nullptr) outcome.file.reset();
     return outcome;
   }, kPairPriority);
-  tbb::flow::sequencer_node<PairOutcome> in_order(
-      graph, [](const PairOutcome& o) { return static_cast<std::size_t>(o.sequence); });
-  tbb::flow::function_node<PairOutcome> writer(graph, serial, [&](const PairOutcome& o) {
-    ++pairs_done;
-    last_pair_end = std::chrono::steady_clock::now();
-    run.totals.add(o);
+  // Results reach the database as they come (its content, and so its final bytes, do not depend
+  // on the order), and only then the sequencer: a pair waits there for every earlier one, which
+  // can be most of the run, so what waits must be small.
+  tbb::flow::function_node<PairOutcome, PairOutcome> store(graph, serial, [&](PairOutcome o) {
     if (db != nullptr) {
       if (o.ok) {
         db->add_pair(pair_indices[o.sequence], *o.file);
@@ -331,19 +324,31 @@ PairExecution execute_pairs(const RunConfig& config, const RunOptions& options,
         db->add_failed_pair(pair_indices[o.sequence], o.a, o.b, o.error);
       }
     }
-    json record = {{"index", pair_indices[o.sequence]}, {"a", o.a}, {"b", o.b}, {"ok", o.ok}};
-    if (o.ok) {
-      record["fingerprint"] = o.fingerprint;
-    } else {
-      record["error"] = o.error;
+    o.file.reset();
+    return o;
+  });
+  tbb::flow::sequencer_node<PairOutcome> in_order(
+      graph, [](const PairOutcome& o) { return static_cast<std::size_t>(o.sequence); });
+  tbb::flow::function_node<PairOutcome> writer(graph, serial, [&](const PairOutcome& o) {
+    ++pairs_done;
+    last_pair_end = std::chrono::steady_clock::now();
+    run.totals.add(o);
+    if (options.shard_count > 0) {  // shard.json lists them
+      json record = {{"index", pair_indices[o.sequence]}, {"a", o.a}, {"b", o.b}, {"ok", o.ok}};
+      if (o.ok) {
+        record["fingerprint"] = o.fingerprint;
+      } else {
+        record["error"] = o.error;
+      }
+      run.pair_records.push_back(std::move(record));
     }
-    run.pair_records.push_back(std::move(record));
     progress.update(models_done, model_count, pairs_done, pair_count);
   });
   tbb::flow::make_edge(model_source, prepare);
   tbb::flow::make_edge(prepare, on_model_ready);
   tbb::flow::make_edge(tbb::flow::output_port<0>(on_model_ready), match);
-  tbb::flow::make_edge(match, in_order);
+  tbb::flow::make_edge(match, store);
+  tbb::flow::make_edge(store, in_order);
   tbb::flow::make_edge(in_order, writer);
   model_source.activate();
   graph.wait_for_all();

@@ -1,8 +1,9 @@
 #pragma once
 // The main job: a TBB flow graph over a model collection (fgbzip2 shape: a source, unlimited
 // compute nodes, a sequencer, a serial writer). Models are prepared in parallel; a pair is
-// matched as soon as both its models are ready; results reach the writer in pair order, so every
-// output file is byte-identical for any thread count.
+// matched as soon as both its models are ready; each result goes to results.sqlite as it comes
+// (a serial node before the sequencer) and then reaches the writer in pair order, so every output
+// file is byte-identical for any thread count.
 //
 // The same job split over N processes (docs/cluster.md): `--shard K/N` runs the pairs of shard K
 // (shard_plan.h) into <output_dir>/shards/K-of-N/, and run_merge() combines the N shard results
