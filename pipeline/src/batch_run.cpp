@@ -466,18 +466,20 @@ RunReport write_run_outputs(const RunConfig& config, OutputDir& dir,
   std::map<std::string, eval::CollectionEntry> collection_entries;
   if (config.collection.enabled) {
     try {
-      // The report's pair pages show each pair's entry; the database takes them as they come.
-      const bool keep_entries = config.report.enabled && config.report.pair_pages && totals.pair_files;
-      CollectionStageResult collection = run_collection_stage(
-          config, totals, keep_entries,
-          [&](const eval::CollectionEntry& entry) { db.add_collection_entry(entry); });
+      // The database takes each entry as it comes; collection.json is a per-pair file like the
+      // pair files, and the report's pair pages show the entries.
+      CollectionStageOutputs outputs;
+      outputs.text = totals.pair_files;
+      outputs.entries = config.report.enabled && config.report.pair_pages && totals.pair_files;
+      outputs.on_entry = [&](const eval::CollectionEntry& entry) { db.add_collection_entry(entry); };
+      CollectionStageResult collection = run_collection_stage(config, totals, outputs);
       for (eval::ScoredPair& s : scored) {
         const auto it = collection.counts.find({s.a, s.b});
         if (it != collection.counts.end()) s.by_method[collection_method] = it->second;
         const auto rated = collection.rated.find({s.a, s.b});
         if (rated != collection.rated.end()) s.rated[collection_method] = rated->second;
       }
-      put("collection.json", std::move(collection.text));
+      if (totals.pair_files) put("collection.json", std::move(collection.text));
       collection_entries = std::move(collection.entries);
       final_method = eval::Method::kCollectionConsistency;
       collection_seconds = collection.seconds;

@@ -11,9 +11,8 @@
 namespace evbatch::pipeline {
 using nlohmann::json;
 
-CollectionStageResult run_collection_stage(
-    const RunConfig& config, const PairTotals& totals, bool keep_entries,
-    const std::function<void(const eval::CollectionEntry&)>& on_entry) {
+CollectionStageResult run_collection_stage(const RunConfig& config, const PairTotals& totals,
+                                           const CollectionStageOutputs& outputs) {
   const auto start = std::chrono::steady_clock::now();
   std::map<std::string, int> index;
   for (const ModelSpec& m : config.models) index.emplace(m.id, static_cast<int>(index.size()));
@@ -78,14 +77,14 @@ CollectionStageResult run_collection_stage(
       result.counts[{r.a, r.b}] = score.counts;
       result.rated[{r.a, r.b}] = std::move(rated);
     }
-    file.add(entry);
-    if (on_entry) on_entry(entry);
-    if (keep_entries) {
+    if (outputs.text) file.add(entry);
+    if (outputs.on_entry) outputs.on_entry(entry);
+    if (outputs.entries) {
       const std::string key = r.a + "|" + r.b;
       result.entries[key] = std::move(entry);
     }
   }
-  result.text = file.finish(result.pairs_changed);
+  if (outputs.text) result.text = file.finish(result.pairs_changed);
   result.seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;

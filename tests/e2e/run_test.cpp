@@ -198,8 +198,8 @@ TEST(E2eRun, SmallZooRunAndCachedRerun) {
 // Skeletons do not depend on the executable (MCF's order is heap-independent), so the cache key
 // holds no executable hash: another build, here a copy of the binary with other bytes, reuses
 // every cached skeleton and writes the same outputs.
-// Above outputs.pair_files_max_models the run writes no pair files and no pair pages, and the
-// same results.sqlite, tables and collection.json; --resume then recomputes the pairs.
+// Above outputs.pair_files_max_models the run writes no pair files, no collection.json and no
+// pair pages, and the same results.sqlite and tables; --resume then recomputes the pairs.
 TEST(E2eRun, WithoutPairFilesTheDatabaseAndTablesAreTheSame) {
   REQUIRE_ZOO(meshes);
   TempDir dir("no-pair-files");
@@ -215,7 +215,8 @@ TEST(E2eRun, WithoutPairFilesTheDatabaseAndTablesAreTheSame) {
   EXPECT_FALSE(fs::exists(dir / "b" / "pairs"));
   EXPECT_FALSE(fs::exists(dir / "b" / "report" / "pairs"));
   EXPECT_TRUE(fs::exists(dir / "b" / "report" / "index.html"));
-  std::vector<std::string> same = {"results.sqlite", "collection.json", "models.json"};
+  EXPECT_FALSE(fs::exists(dir / "b" / "collection.json"));  // a per-pair file too
+  std::vector<std::string> same = {"results.sqlite", "models.json"};
   for (const std::string& table : files_in(dir / "a" / "tables")) same.push_back("tables/" + table);
   EXPECT_GT(same.size(), 10u);
   for (const std::string& name : same) {

@@ -32,11 +32,17 @@ struct CollectionStageResult {
   double seconds = 0.0;
 };
 
-// `totals.answered` in pair order; models indexed in config order. Each pair's entry goes to
-// `on_entry` (when set) as it is made, in pair order, and is kept in `entries` only with
-// `keep_entries`.
-[[nodiscard]] CollectionStageResult run_collection_stage(
-    const RunConfig& config, const PairTotals& totals, bool keep_entries = true,
-    const std::function<void(const eval::CollectionEntry&)>& on_entry = {});
+// What run_collection_stage keeps besides the counts.
+struct CollectionStageOutputs {
+  bool text = true;     // collection.json's bytes (CollectionStageResult::text)
+  bool entries = true;  // every pair's entry (CollectionStageResult::entries)
+  // Called with each pair's entry as it is made, in pair order (when set).
+  std::function<void(const eval::CollectionEntry&)> on_entry;
+};
+
+// `totals.answered` in pair order; models indexed in config order.
+[[nodiscard]] CollectionStageResult run_collection_stage(const RunConfig& config,
+                                                         const PairTotals& totals,
+                                                         const CollectionStageOutputs& outputs = {});
 
 }  // namespace evbatch::pipeline

@@ -61,10 +61,11 @@ struct ReportStageOptions {
 
 // Which per-pair files a run writes besides results.sqlite.
 struct OutputStageOptions {
-  // pairs/<A>__<B>.json are written when the run has at most this many models (0: never). They
-  // cost ~16 kB a pair; results.sqlite holds the same results but the vote matrices. Without them
-  // the report has no pair pages, --resume recomputes the pairs, and `tag --leave-one-out` and
-  // `compatible` have nothing to read. Shards always write theirs (the merge reads them).
+  // pairs/<A>__<B>.json and collection.json are written when the run has at most this many
+  // models (0: never). They cost ~16 kB and ~1.7 kB a pair; results.sqlite holds the same results
+  // but the vote matrices. Without them the report has no pair pages, --resume recomputes the
+  // pairs, and `tag --leave-one-out` and `compatible` have nothing to read. Shards always write
+  // their pair files (the merge reads them).
   int pair_files_max_models = 100;
 
   // Throws std::invalid_argument ("outputs: <field> ...") for a negative limit.
