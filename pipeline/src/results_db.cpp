@@ -11,6 +11,7 @@
 #include <set>
 #include <optional>
 #include <stdexcept>
+#include <type_traits>
 
 #include "evbatch/pipeline/file_util.h"
 
@@ -175,6 +176,11 @@ class Row {
     sqlite3_bind_null(s_, ++at_);
     return *this;
   }
+  // The four counts, then precision, recall and strict precision (NULL when undefined).
+  Row& counts_and_ratios(const eval::MatchCounts& c) {
+    integer(c.correct).integer(c.judged).integer(c.returned).integer(c.ground_truth);
+    return real(c.precision()).real(c.recall()).real(c.strict_precision());
+  }
   void insert() {
     const int code = sqlite3_step(s_);
     if (code != SQLITE_DONE) state_.fail(code, "insert failed");
@@ -202,6 +208,26 @@ void insert_counts(ResultsDb::State& st, int pair_id, eval::Method method,
       .integer(c.returned)
       .integer(c.ground_truth)
       .insert();
+}
+
+// A method's returned pairs in rank order: PairMatch with its votes, CollectionMatch with its
+// support (the other column stays NULL).
+template <class Match>
+void insert_matches(ResultsDb::State& st, int pair_id, eval::Method method,
+                    const std::vector<Match>& pairs, std::int64_t Match::*count) {
+  const bool votes = std::is_same_v<Match, eval::PairMatch>;
+  for (std::size_t rank = 0; rank < pairs.size(); ++rank) {
+    const Match& m = pairs[rank];
+    Row row(st, st.statement("INSERT INTO matches VALUES " + placeholders(9)));
+    row.integer(pair_id).integer(method_id(method)).integer(static_cast<long long>(rank));
+    row.integer(m.p).integer(m.q);
+    if (votes) {
+      row.integer(m.*count).null();
+    } else {
+      row.null().integer(m.*count);
+    }
+    row.real(m.confidence).integer(verdict_id(m.verdict)).insert();
+  }
 }
 
 // A pair side's features, once per model.
@@ -299,20 +325,7 @@ void ResultsDb::add_pair(int index, const eval::PairFile& file) {
   insert_features(st, file.a);
   insert_features(st, file.b);
   for (const auto& [method, result] : file.methods) {
-    for (std::size_t rank = 0; rank < result.pairs.size(); ++rank) {
-      const eval::PairMatch& m = result.pairs[rank];
-      Row(st, st.statement("INSERT INTO matches VALUES " + placeholders(9)))
-          .integer(index)
-          .integer(method_id(method))
-          .integer(static_cast<long long>(rank))
-          .integer(m.p)
-          .integer(m.q)
-          .integer(m.votes)
-          .null()
-          .real(m.confidence)
-          .integer(verdict_id(m.verdict))
-          .insert();
-    }
+    insert_matches(st, index, method, result.pairs, &eval::PairMatch::votes);
     if (result.counts) insert_counts(st, index, method, *result.counts);
   }
   for (const LevelStatistics& l : file.levels) {
@@ -367,20 +380,7 @@ void ResultsDb::add_collection_entry(const eval::CollectionEntry& e) {
   const int pair_id = sqlite3_column_int(find, 0);
   sqlite3_reset(find);
   const eval::Method method = eval::Method::kCollectionConsistency;
-  for (std::size_t rank = 0; rank < e.pairs.size(); ++rank) {
-    const eval::CollectionMatch& m = e.pairs[rank];
-    Row(st, st.statement("INSERT INTO matches VALUES " + placeholders(9)))
-        .integer(pair_id)
-        .integer(method_id(method))
-        .integer(static_cast<long long>(rank))
-        .integer(m.p)
-        .integer(m.q)
-        .null()
-        .integer(m.support)
-        .real(m.confidence)
-        .integer(verdict_id(m.verdict))
-        .insert();
-  }
+  insert_matches(st, pair_id, method, e.pairs, &eval::CollectionMatch::support);
   if (e.counts) insert_counts(st, pair_id, method, *e.counts);
   if (++st.pairs_in_transaction >= kPairsPerTransaction) st.commit();
 }
@@ -407,13 +407,7 @@ void ResultsDb::add_summary(const eval::Summary& s) {
     Row(st, st.statement("INSERT INTO method_figures VALUES " + placeholders(10)))
         .text(method)
         .integer(figures.pooled.pairs)
-        .integer(c.correct)
-        .integer(c.judged)
-        .integer(c.returned)
-        .integer(c.ground_truth)
-        .real(c.precision())
-        .real(c.recall())
-        .real(c.strict_precision())
+        .counts_and_ratios(c)
         .integer(figures.empty_pairs)
         .insert();
   }
@@ -424,13 +418,7 @@ void ResultsDb::add_summary(const eval::Summary& s) {
           .text(classes)
           .text(method)
           .integer(figures.pairs)
-          .integer(c.correct)
-          .integer(c.judged)
-          .integer(c.returned)
-          .integer(c.ground_truth)
-          .real(c.precision())
-          .real(c.recall())
-          .real(c.strict_precision())
+          .counts_and_ratios(c)
           .insert();
     }
   }

@@ -29,12 +29,7 @@ PairFile sample_pair_file() {
   voting.refine_siblings = PairMethodResult::Refinement{2, 1, 2};
   voting.mirror_flips = PairMethodResult::MirrorFlips{1, 0};
   f.methods[Method::kAssignment].pairs = {{1, 1, 0, 0.0, "nose", "", Verdict::kNotJudged}};
-  LevelStatistics level;
-  level.level = 4;
-  level.candidates = 9;
-  level.rejected = {1, 2, 3, 1};
-  level.tree_nodes = 2;
-  f.levels = {level};
+  f.levels = {LevelStatistics{.level = 4, .candidates = 9, .rejected = {1, 2, 3, 1}, .tree_nodes = 2}};
   f.votes = {{12, 0}, {0, 7}};
   return f;
 }

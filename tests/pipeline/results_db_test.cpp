@@ -31,12 +31,7 @@ eval::PairFile pair_file(const std::string& a, const std::string& b, int shift) 
   f.methods[eval::Method::kAssignment].pairs = {
       {1, 0, 0, 0.0, "nose", "front_junction", eval::Verdict::kWrong}};
   f.methods[eval::Method::kAssignment].counts = eval::MatchCounts{0, 1, 1, 2};
-  LevelStatistics level;
-  level.level = 1;
-  level.candidates = 4;
-  level.rejected = {1, 0, 0, 0};
-  level.tree_nodes = 3;
-  f.levels = {level};
+  f.levels = {LevelStatistics{.level = 1, .candidates = 4, .rejected = {1, 0, 0, 0}, .tree_nodes = 3}};
   return f;
 }
 
