@@ -1,7 +1,7 @@
 #pragma once
-// Internals of the HTML report shared by its parts (index, pair pages, heatmap): reading the run's
-// JSON leniently with errors that name the file, the models and heatmap cells the pages draw, the
-// page frame (style, head, figures) and method names. Internal to eval.
+// Internals of the HTML report shared by its parts (index, pair pages, heatmap): reading the
+// skeleton and display JSON with errors that name the file, the models and heatmap cells the pages
+// draw, the page frame (style, head, figures) and method order. Internal to eval.
 
 #include <Eigen/Core>
 #include <algorithm>
@@ -34,42 +34,16 @@ inline const json& member(const json& object, const char* key, const fs::path& s
   return object.at(key);
 }
 
-inline std::string text_or(const json& object, const char* key, const std::string& fallback = "") {
-  if (!object.is_object()) return fallback;
-  const auto it = object.find(key);
-  return it != object.end() && it->is_string() ? it->get<std::string>() : fallback;
-}
-
 inline long long integer_or(const json& object, const char* key, long long fallback = 0) {
   if (!object.is_object()) return fallback;
   const auto it = object.find(key);
   return it != object.end() && it->is_number() ? it->get<long long>() : fallback;
 }
 
-inline std::optional<double> ratio_or_null(const json& object, const char* key) {
-  if (!object.is_object()) return std::nullopt;
-  const auto it = object.find(key);
-  if (it == object.end() || !it->is_number()) return std::nullopt;
-  return it->get<double>();
-}
-
 struct Counts {
   long long correct = 0, judged = 0, returned = 0, ground_truth = 0, pairs = 0;
   std::optional<double> precision, recall, strict_precision;
 };
-
-inline Counts counts_of(const json& j) {
-  Counts c;
-  c.correct = integer_or(j, "correct");
-  c.judged = integer_or(j, "judged");
-  c.returned = integer_or(j, "returned");
-  c.ground_truth = integer_or(j, "ground_truth");
-  c.pairs = integer_or(j, "pairs", -1);
-  c.precision = ratio_or_null(j, "precision");
-  c.recall = ratio_or_null(j, "recall");
-  c.strict_precision = ratio_or_null(j, "strict_precision");
-  return c;
-}
 
 // The counts of a method, pooled over `pairs` model pairs (-1: one pair).
 inline Counts counts_of(const MatchCounts& m, long long pairs = -1) {

@@ -464,13 +464,15 @@ RunReport write_run_outputs(const RunConfig& config, OutputDir& dir,
   int collection_changed = 0;
   // Each pair's collection.json entry when the stage ran, for the report.
   std::map<std::string, eval::CollectionEntry> collection_entries;
+  // Pair pages are made from the pair files, so only a run that writes them has pages.
+  const bool pair_pages = config.report.enabled && config.report.pair_pages && totals.pair_files;
   if (config.collection.enabled) {
     try {
       // The database takes each entry as it comes; collection.json is a per-pair file like the
       // pair files, and the report's pair pages show the entries.
       CollectionStageOutputs outputs;
       outputs.text = totals.pair_files;
-      outputs.entries = config.report.enabled && config.report.pair_pages && totals.pair_files;
+      outputs.entries = pair_pages;
       outputs.on_entry = [&](const eval::CollectionEntry& entry) { db.add_collection_entry(entry); };
       CollectionStageResult collection = run_collection_stage(config, totals, outputs);
       for (eval::ScoredPair& s : scored) {
@@ -603,7 +605,7 @@ RunReport write_run_outputs(const RunConfig& config, OutputDir& dir,
   std::map<std::string, std::string> mesh_paths;
   for (const ModelSpec& m : config.models) mesh_paths[m.id] = m.mesh;
   eval::ReportOptions report_options;
-  report_options.write_pair_pages = config.report.pair_pages && totals.pair_files;
+  report_options.write_pair_pages = pair_pages;
   try {
     if (config.report.enabled) {
       if (config.report.pair_pages && !totals.pair_files) {

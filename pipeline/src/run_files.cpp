@@ -56,16 +56,4 @@ std::vector<eval::ModelRecord> read_models_file(const std::string& path) {
   return eval::models_file_from_json(read_json_file(path), path);
 }
 
-void write_summary_file(const std::string& path, const eval::Summary& summary) {
-  write_file_atomic(path, eval::summary_file_text(summary));
-}
-
-eval::Summary read_summary_file(const std::string& path) {
-  return eval::summary_from_json(read_json_file(path), path);
-}
-
-eval::CollectionFile read_collection_file(const std::string& path) {
-  return eval::collection_file_from_json(read_json_file(path, std::uint64_t{1} << 33), path);
-}
-
 }  // namespace evbatch::pipeline

@@ -16,7 +16,8 @@ namespace evbatch::pipeline {
 [[nodiscard]] nlohmann::json read_json_file(const std::string& path,
                                             std::uint64_t max_bytes = std::uint64_t{1} << 30);
 
-// pairs/<A>__<B>.json: the file's bytes, with the checksum over the rest of it.
+// pairs/<A>__<B>.json: the file's bytes, with a checksum over the rest of it, so that --resume
+// and merge never reuse a pair file whose answer or counts were edited after it was written.
 [[nodiscard]] std::string pair_file_bytes(const eval::PairFile& file);
 void write_pair_file(const std::string& path, const eval::PairFile& file);
 // Throws for an unreadable file or one that is not a pair file.
@@ -28,10 +29,5 @@ void write_pair_file(const std::string& path, const eval::PairFile& file);
 
 void write_models_file(const std::string& path, const std::vector<eval::ModelRecord>& records);
 [[nodiscard]] std::vector<eval::ModelRecord> read_models_file(const std::string& path);
-
-void write_summary_file(const std::string& path, const eval::Summary& summary);
-[[nodiscard]] eval::Summary read_summary_file(const std::string& path);
-
-[[nodiscard]] eval::CollectionFile read_collection_file(const std::string& path);
 
 }  // namespace evbatch::pipeline
