@@ -203,7 +203,8 @@ ReportResult render_report(const RunView& view, const ReportMeshProvider& mesh_f
     cell.scored = pair.scored;
     cell.truncated = pair.truncated;
     cell.electors = pair.electors;
-    for (const auto& [method, counts] : pair.counts) cell.methods[method] = counts_of(counts);
+    const auto counts = pair.counts.find(heat.method);
+    if (counts != pair.counts.end()) cell.counts = counts->second;
     if (pair_pages && models[ia].drawable && models[ib].drawable) {
       const PairFile file = view.load_pair(pair.file);
       const auto found = collection_of.find(pair.a + "|" + pair.b);

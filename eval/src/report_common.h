@@ -85,7 +85,9 @@ struct Cell {
   std::string reason;
   bool scored = false, truncated = false;
   long long electors = 0;
-  std::map<std::string, Counts> methods;
+  // The counts of the heatmap's method (Heatmap::method) for the pair; none when it has none.
+  // One method, not all: the index holds a cell for every pair of the run.
+  std::optional<MatchCounts> counts;
   bool has_page = false;
 };
 

@@ -37,8 +37,7 @@ CellLook look(const Heatmap& h, int row, int col) {
     out.title = names + ": not scored (no ground truth)";
     return out;
   }
-  const auto m = c.methods.find(h.method);
-  const Counts counts = m != c.methods.end() ? m->second : Counts{};
+  const Counts counts = c.counts ? counts_of(*c.counts) : Counts{};
   const bool precision = row < col;
   const std::optional<double> value = precision ? counts.precision : counts.recall;
   const std::string what = precision ? "precision" : "recall";
@@ -148,13 +147,12 @@ std::string overview_svg(const Heatmap& h, int block, int tile,
   for (const auto& [key, index] : h.cell_of) {
     const Cell& c = h.cells[index];
     const int bi = key.first / block, bj = key.second / block;
-    const auto m = c.methods.find(h.method);
     for (const auto& [r, col, precision] : {std::tuple{bi, bj, true}, std::tuple{bj, bi, false}}) {
       auto& slot = pooled[static_cast<std::size_t>(r) * g + col];
       any[static_cast<std::size_t>(r) * g + col] = 1;
-      if (c.failed || !c.scored || m == c.methods.end()) continue;
-      slot[0] += m->second.correct;
-      slot[1] += precision ? m->second.judged : m->second.ground_truth;
+      if (c.failed || !c.scored || !c.counts) continue;
+      slot[0] += c.counts->correct;
+      slot[1] += precision ? c.counts->judged : c.counts->ground_truth;
     }
   }
   std::map<int, std::string> paths;  // bin (-1: no judged pairs) -> path data

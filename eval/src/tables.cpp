@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <set>
 #include <stdexcept>
+#include <string_view>
 #include <utility>
 
 #include "evbatch/eval/text_format.h"
@@ -26,17 +27,19 @@ std::string markdown_table(const Row& header, const std::vector<Row>& rows) {
   return text;
 }
 
+// Appends one CSV line of `cells` to `text`.
+void append_csv_line(std::string& text, const Row& cells) {
+  for (std::size_t i = 0; i < cells.size(); ++i) {
+    if (i > 0) text += ",";
+    text += csv_field(cells[i]);
+  }
+  text += "\n";
+}
+
 std::string csv_table(const Row& header, const std::vector<Row>& rows) {
-  const auto line = [](const Row& cells) {
-    std::string text;
-    for (std::size_t i = 0; i < cells.size(); ++i) {
-      if (i > 0) text += ",";
-      text += csv_field(cells[i]);
-    }
-    return text + "\n";
-  };
-  std::string text = line(header);
-  for (const Row& row : rows) text += line(row);
+  std::string text;
+  append_csv_line(text, header);
+  for (const Row& row : rows) append_csv_line(text, row);
   return text;
 }
 
@@ -71,11 +74,13 @@ void require_distinct(const std::vector<std::string>& values, const std::string&
   }
 }
 
-// Index of every scored (a, b); checks ids against model_ids and rejects pairs scored twice.
-std::map<std::pair<std::string, std::string>, const ScoredPair*> index_pairs(
-    const std::vector<ScoredPair>& pairs, const std::set<std::string>& model_ids,
-    const std::string& function) {
-  std::map<std::pair<std::string, std::string>, const ScoredPair*> index;
+// Index of every scored (a, b), keyed by views of the pairs' own ids (no copies: the per-pair
+// tables of a large run index hundreds of thousands of pairs); checks ids against model_ids and
+// rejects pairs scored twice.
+using PairIndex = std::map<std::pair<std::string_view, std::string_view>, const ScoredPair*>;
+PairIndex index_pairs(const std::vector<ScoredPair>& pairs, const std::set<std::string>& model_ids,
+                      const std::string& function) {
+  PairIndex index;
   for (const ScoredPair& pair : pairs) {
     for (const std::string* id : {&pair.a, &pair.b}) {
       if (model_ids.count(*id) == 0) {
@@ -83,7 +88,7 @@ std::map<std::pair<std::string, std::string>, const ScoredPair*> index_pairs(
                                     ") names model \"" + *id + "\", which is not in model_ids");
       }
     }
-    if (!index.emplace(std::make_pair(pair.a, pair.b), &pair).second) {
+    if (!index.emplace(std::make_pair(std::string_view(pair.a), std::string_view(pair.b)), &pair).second) {
       throw std::invalid_argument(function + ": pair (" + pair.a + ", " + pair.b +
                                   ") is scored twice");
     }
@@ -207,15 +212,17 @@ std::string pair_matrix_csv(const std::vector<ScoredPair>& pairs,
   require_distinct(methods, "pair_matrix_csv", "method");
   const std::set<std::string> ids(model_ids.begin(), model_ids.end());
   const auto index = index_pairs(pairs, ids, "pair_matrix_csv");  // sorted by (a, b)
-  std::vector<Row> rows;
+  // Line by line into the text: a row of cells per pair would hold several times the table.
+  std::string text;
+  append_csv_line(text, concat({"a", "b", "method"}, kCountHeaderCsv));
   for (const auto& [key, pair] : index) {
     for (const std::string& method : methods) {
       const auto counts = pair->by_method.find(method);
       if (counts == pair->by_method.end()) continue;
-      rows.push_back(concat({pair->a, pair->b, method}, count_cells(counts->second, "")));
+      append_csv_line(text, concat({pair->a, pair->b, method}, count_cells(counts->second, "")));
     }
   }
-  return csv_table(concat({"a", "b", "method"}, kCountHeaderCsv), rows);
+  return text;
 }
 
 std::string pair_matrix_csv(const std::vector<ScoredPair>& pairs,

@@ -5,6 +5,7 @@
 #include <tbb/info.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -135,7 +136,7 @@ eval::ModelRecord model_record(const PreparedModel& m) {
   record.extraction = m.extraction;
   record.extraction.erase("seconds");  // timings stay in summary.json and logs
   record.skeleton_cache_key = m.cache_key;
-  record.raw_skeleton_nodes = m.raw_skeleton.node_count();
+  record.raw_skeleton_nodes = m.raw_skeleton_nodes;
   const SimplifySkeletonResult& s = m.simplified;
   record.simplification = {s.junctions_before, s.terminals_before, s.junctions_after,
                            s.terminals_after,  s.branches_pruned,  s.junctions_merged,
@@ -152,14 +153,8 @@ eval::ModelRecord model_record(const PreparedModel& m) {
   return record;
 }
 
-ModelOutputs model_outputs(const PreparedModel& m) {
-  ModelOutputs out;
-  out.id = m.spec.id;
-  out.record = model_record(m);
-  out.ok = m.ok;
-  out.failed_stage = m.failed_stage;
-  out.error = m.error;
-  if (!m.ok) return out;
+ModelExports model_exports(const PreparedModel& m) {
+  ModelExports out;
   const FeatureNodes nodes = m.features.feature_nodes();
   const json skeleton = {{"id", m.spec.id},
                          {"skeleton", skeleton_to_json(m.simplified.skeleton)},
@@ -167,10 +162,22 @@ ModelOutputs model_outputs(const PreparedModel& m) {
                          {"labels", m.labels}};
   out.skeleton_json = skeleton.dump() + "\n";
   out.skeleton_obj = skeleton_to_obj(m.simplified.skeleton, &nodes);
-  json display = m.display_mesh;
+  json display = json::parse(m.display_mesh);
   display["id"] = m.spec.id;
   display["landmarks"] = m.landmark_points;
   out.display_json = display.dump() + "\n";
+  return out;
+}
+
+// `m` must outlive the result's `exports`.
+ModelOutputs model_outputs(const PreparedModel& m) {
+  ModelOutputs out;
+  out.id = m.spec.id;
+  out.record = model_record(m);
+  out.ok = m.ok;
+  out.failed_stage = m.failed_stage;
+  out.error = m.error;
+  if (m.ok) out.exports = [&m] { return model_exports(m); };
   return out;
 }
 
@@ -194,9 +201,10 @@ void write_model_exports(const fs::path& out_dir, const std::vector<ModelOutputs
     records.push_back(m.record);
     if (!m.ok) continue;
     const std::string base = "skeletons/" + m.id;
-    write_file_atomic((out_dir / (base + ".json")).string(), m.skeleton_json);
-    write_file_atomic((out_dir / (base + ".obj")).string(), m.skeleton_obj);
-    write_file_atomic((out_dir / (base + ".display.json")).string(), m.display_json);
+    const ModelExports exports = m.exports();
+    write_file_atomic((out_dir / (base + ".json")).string(), exports.skeleton_json);
+    write_file_atomic((out_dir / (base + ".obj")).string(), exports.skeleton_obj);
+    write_file_atomic((out_dir / (base + ".display.json")).string(), exports.display_json);
     written.insert(base + ".json");
     written.insert(base + ".obj");
     written.insert(base + ".display.json");
@@ -244,6 +252,7 @@ PairExecution execute_pairs(const RunConfig& config, const RunOptions& options,
   const int pair_count = static_cast<int>(pair_indices.size());
   PairExecution run;
   run.models.resize(config.models.size());
+  run.totals.answered.reserve(static_cast<std::size_t>(pair_count));  // no growth slack at the end
 
   // pairs_of[m]: the pairs (positions in pair_indices) that wait for model m.
   std::vector<std::vector<int>> pairs_of(config.models.size());
@@ -305,18 +314,17 @@ PairExecution execute_pairs(const RunConfig& config, const RunOptions& options,
       outcome.match_seconds = -1.0;  // marks a resumed pair
     } else {
       outcome = match_pair(s, a, b, config);
-      // Written here, in parallel (every name is already in the marker), not by the in-order
-      // writer: a result waiting in the sequencer for an earlier pair (one whose model is still
-      // being extracted) then holds its counts, not its 15 kB file.
+      // Written here, in parallel (every name is already in the marker).
       if (outcome.ok && pair_files) write_pair_file(path, *outcome.file);
     }
     if (db == nullptr) outcome.file.reset();
     return outcome;
   }, kPairPriority);
-  // Results reach the database as they come (its content, and so its final bytes, do not depend
-  // on the order), and only then the sequencer: a pair waits there for every earlier one, which
-  // can be most of the run, so what waits must be small.
-  tbb::flow::function_node<PairOutcome, PairOutcome> store(graph, serial, [&](PairOutcome o) {
+  // Results reach the database and the totals as they come: the database's content, and so its
+  // final bytes, do not depend on the order, and the totals are sorted at the end. Nothing waits
+  // for an earlier pair (whose model may still be being extracted), so the results in memory are
+  // the totals and the pairs being matched.
+  tbb::flow::function_node<PairOutcome> store(graph, serial, [&](PairOutcome o) {
     if (db != nullptr) {
       if (o.ok) {
         db->add_pair(pair_indices[o.sequence], *o.file);
@@ -325,14 +333,8 @@ PairExecution execute_pairs(const RunConfig& config, const RunOptions& options,
       }
     }
     o.file.reset();
-    return o;
-  });
-  tbb::flow::sequencer_node<PairOutcome> in_order(
-      graph, [](const PairOutcome& o) { return static_cast<std::size_t>(o.sequence); });
-  tbb::flow::function_node<PairOutcome> writer(graph, serial, [&](const PairOutcome& o) {
     ++pairs_done;
     last_pair_end = std::chrono::steady_clock::now();
-    run.totals.add(o);
     if (options.shard_count > 0) {  // shard.json lists them
       json record = {{"index", pair_indices[o.sequence]}, {"a", o.a}, {"b", o.b}, {"ok", o.ok}};
       if (o.ok) {
@@ -342,17 +344,19 @@ PairExecution execute_pairs(const RunConfig& config, const RunOptions& options,
       }
       run.pair_records.push_back(std::move(record));
     }
+    run.totals.add(std::move(o));
     progress.update(models_done, model_count, pairs_done, pair_count);
   });
   tbb::flow::make_edge(model_source, prepare);
   tbb::flow::make_edge(prepare, on_model_ready);
   tbb::flow::make_edge(tbb::flow::output_port<0>(on_model_ready), match);
   tbb::flow::make_edge(match, store);
-  tbb::flow::make_edge(store, in_order);
-  tbb::flow::make_edge(in_order, writer);
   model_source.activate();
   graph.wait_for_all();
   progress.finish();
+  run.totals.sort_by_sequence();
+  std::sort(run.pair_records.begin(), run.pair_records.end(),
+            [](const json& x, const json& y) { return x.at("index").get<int>() < y.at("index").get<int>(); });
   if (first_pair_start != std::chrono::steady_clock::time_point{}) {
     run.pairs_stage_wall = std::chrono::duration<double>(last_pair_end - first_pair_start).count();
   }
@@ -369,9 +373,10 @@ std::set<std::string> previous_report_files(const OutputDir& dir) {
   return files;
 }
 
-void PairTotals::add(const PairOutcome& o) {
+void PairTotals::add(PairOutcome&& o) {
   if (!o.ok) {
     failed_pairs.push_back({o.a, o.b, o.error});
+    failed_sequence.push_back(o.sequence);
     return;
   }
   if (o.match_seconds < 0) {
@@ -380,7 +385,7 @@ void PairTotals::add(const PairOutcome& o) {
     match_seconds += o.match_seconds;
   }
   ++matched;
-  answered.push_back({o.a, o.b, o.scored, o.truncated, o.electors, o.answer});
+  answered.push_back({o.sequence, o.a, o.b, o.scored, o.truncated, o.electors, std::move(o.answer)});
   PairAnswer& answer = answered.back().answer;
   const auto shared = [&](const std::string& id, std::shared_ptr<const std::vector<std::string>>& l) {
     auto [it, inserted] = labels.emplace(id, l);
@@ -391,12 +396,43 @@ void PairTotals::add(const PairOutcome& o) {
   electors += o.electors;
   truncated += o.truncated ? 1 : 0;
   ++search_steps[o.search_step];
-  if (o.scored) scored.push_back(o.scored_pair);
+  if (o.scored) {
+    scored.push_back(std::move(o.scored_pair));
+    scored_sequence.push_back(o.sequence);
+  }
   for (const LevelStatistics& l : o.levels) {
     LevelStatistics& total = levels[l.level];
     total.level = l.level;
     total += l;
   }
+}
+
+namespace {
+// Reorders `items` (and `sequence`, beside it) by ascending sequence; sequences are distinct.
+template <typename T>
+void sort_beside(std::vector<T>& items, std::vector<int>& sequence) {
+  std::vector<std::size_t> order(items.size());
+  for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+  std::sort(order.begin(), order.end(),
+            [&](std::size_t x, std::size_t y) { return sequence[x] < sequence[y]; });
+  std::vector<T> sorted;
+  sorted.reserve(items.size());
+  std::vector<int> sorted_sequence;
+  sorted_sequence.reserve(items.size());
+  for (const std::size_t k : order) {
+    sorted.push_back(std::move(items[k]));
+    sorted_sequence.push_back(sequence[k]);
+  }
+  items = std::move(sorted);
+  sequence = std::move(sorted_sequence);
+}
+}  // namespace
+
+void PairTotals::sort_by_sequence() {
+  std::sort(answered.begin(), answered.end(),
+            [](const Answered& x, const Answered& y) { return x.sequence < y.sequence; });
+  sort_beside(scored, scored_sequence);
+  sort_beside(failed_pairs, failed_sequence);
 }
 
 std::set<std::string> results_db_names() {
@@ -410,7 +446,7 @@ std::string results_db_staging_path(const std::string& out_dir) {
 }
 
 RunReport write_run_outputs(const RunConfig& config, OutputDir& dir,
-                            const std::vector<ModelOutputs>& models, const PairTotals& totals,
+                            const std::vector<ModelOutputs>& models, PairTotals& totals,
                             const RunFigures& figures, ResultsDb& db, bool quiet) {
   Progress progress(quiet);
   RunReport report;
@@ -457,7 +493,8 @@ RunReport write_run_outputs(const RunConfig& config, OutputDir& dir,
 
   // The collection stage: every pair re-chosen from all pairs' answers (deterministic). A
   // problem there (say, an inconsistent pair file) is reported and leaves the pairwise results.
-  std::vector<eval::ScoredPair> scored = totals.scored;
+  // Gains the collection stage's counts; moved into the report's view at the end.
+  std::vector<eval::ScoredPair>& scored = totals.scored;
   eval::Method final_method = eval::Method::kElectorsVoting;
   const std::string collection_method = eval::name(eval::Method::kCollectionConsistency);
   double collection_seconds = -1.0;
@@ -512,29 +549,33 @@ RunReport write_run_outputs(const RunConfig& config, OutputDir& dir,
   if (config.matching.run_assignment) methods.push_back(eval::name(eval::Method::kAssignment));
   std::vector<LevelStatistics> levels;
   for (const auto& [level, stats] : totals.levels) levels.push_back(stats);
-  std::vector<std::pair<std::string, std::string>> table_files = {
-      {"methods.md", eval::method_table_markdown(scored, methods)},
-      {"methods.csv", eval::method_table_csv(scored, methods)},
-      {"classes.md", eval::class_table_markdown(scored, methods)},
-      {"classes.csv", eval::class_table_csv(scored, methods)},
-      {"levels.md", eval::level_table_markdown(levels)},
-      {"levels.csv", eval::level_table_csv(levels)},
-      {"coverage.md", eval::coverage_table_markdown(coverage)},
-      {"confidence.md", eval::confidence_table_markdown(scored, methods, thresholds)},
-      {"confidence.csv", eval::confidence_table_csv(scored, methods, thresholds)},
-      {"search_steps.md", eval::search_step_table_markdown(totals.search_steps)},
-      {"search_steps.csv", eval::search_step_table_csv(totals.search_steps)},
-      {"coverage.csv", eval::coverage_table_csv(coverage)},
-      {"pairs.csv", eval::pair_matrix_csv(scored, ids, methods)}};
+  // Each table is rendered when it is written: the per-pair ones grow with the pairs (pairs.csv
+  // is about 0.4 kB a pair), so they are not all held at once.
+  using Render = std::function<std::string()>;
+  std::vector<std::pair<std::string, Render>> table_files = {
+      {"methods.md", [&] { return eval::method_table_markdown(scored, methods); }},
+      {"methods.csv", [&] { return eval::method_table_csv(scored, methods); }},
+      {"classes.md", [&] { return eval::class_table_markdown(scored, methods); }},
+      {"classes.csv", [&] { return eval::class_table_csv(scored, methods); }},
+      {"levels.md", [&] { return eval::level_table_markdown(levels); }},
+      {"levels.csv", [&] { return eval::level_table_csv(levels); }},
+      {"coverage.md", [&] { return eval::coverage_table_markdown(coverage); }},
+      {"confidence.md", [&] { return eval::confidence_table_markdown(scored, methods, thresholds); }},
+      {"confidence.csv", [&] { return eval::confidence_table_csv(scored, methods, thresholds); }},
+      {"search_steps.md", [&] { return eval::search_step_table_markdown(totals.search_steps); }},
+      {"search_steps.csv", [&] { return eval::search_step_table_csv(totals.search_steps); }},
+      {"coverage.csv", [&] { return eval::coverage_table_csv(coverage); }},
+      {"pairs.csv", [&] { return eval::pair_matrix_csv(scored, ids, methods); }}};
   for (const std::string& method : methods) {
-    table_files.emplace_back("pairs_" + method + ".md", eval::pair_matrix_markdown(scored, ids, method));
+    table_files.emplace_back("pairs_" + method + ".md",
+                             [&] { return eval::pair_matrix_markdown(scored, ids, method); });
   }
   {
     std::set<std::string> planned;
-    for (const auto& [name, bytes] : table_files) planned.insert("tables/" + name);
+    for (const auto& [name, render] : table_files) planned.insert("tables/" + name);
     dir.record(planned);
   }
-  for (const auto& [name, bytes] : table_files) put("tables/" + name, bytes);
+  for (const auto& [name, render] : table_files) put("tables/" + name, render());
 
   // summary.json last: its presence means the run completed.
   for (const std::string& method : methods) {
@@ -620,27 +661,38 @@ RunReport write_run_outputs(const RunConfig& config, OutputDir& dir,
         // Skeletons and display proxies are drawn on pair pages only (and are large: ~1 MB a
         // parsed skeleton), so without pair pages they are not loaded.
         if (!m.ok || !report_options.write_pair_pages) continue;
-        view.skeletons[m.id] = json::parse(m.skeleton_json);
-        if (!m.display_json.empty()) {
-          view.displays[m.id] = eval::display_from_json(json::parse(m.display_json),
+        const ModelExports exports = m.exports();
+        view.skeletons[m.id] = json::parse(exports.skeleton_json);
+        if (!exports.display_json.empty()) {
+          view.displays[m.id] = eval::display_from_json(json::parse(exports.display_json),
                                                         "skeletons/" + m.id + ".display.json");
         }
       }
       view.collection_pairs = std::move(collection_entries);
-      std::map<std::pair<std::string, std::string>, const eval::ScoredPair*> scored_of;
-      for (const eval::ScoredPair& s : scored) scored_of[{s.a, s.b}] = &s;
-      for (const PairTotals::Answered& a : totals.answered) {
+      // The pairs' results move into the view: the tables and the summary are written, so
+      // nothing reads them again, and a run of many models holds one copy at a time.
+      // `scored` is the subsequence of the answered pairs that are scored, in the same order.
+      view.pairs.reserve(totals.answered.size());
+      std::size_t next_scored = 0;
+      for (PairTotals::Answered& a : totals.answered) {
         eval::ReportPair pair;
         pair.file = "pairs/" + pair_file_name(a.a, a.b);
-        pair.a = a.a;
-        pair.b = a.b;
         pair.scored = a.scored;
         pair.truncated = a.truncated;
         pair.electors = a.electors;
-        const auto found = scored_of.find({a.a, a.b});
-        if (found != scored_of.end()) pair.counts = found->second->by_method;
+        if (a.scored) {
+          eval::ScoredPair& s = scored.at(next_scored++);
+          if (s.a != a.a || s.b != a.b) throw std::logic_error("scored pairs out of order");
+          pair.counts = std::move(s.by_method);
+          s = eval::ScoredPair{};
+        }
+        pair.a = std::move(a.a);
+        pair.b = std::move(a.b);
+        a = PairTotals::Answered{};
         view.pairs.push_back(std::move(pair));
       }
+      std::vector<eval::ScoredPair>().swap(scored);
+      std::vector<PairTotals::Answered>().swap(totals.answered);
       if (totals.pair_files) {
         view.load_pair = [&](const std::string& name) { return read_pair_file((out_dir / name).string()); };
       }

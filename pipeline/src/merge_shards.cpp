@@ -182,10 +182,20 @@ RunReport run_merge(const RunConfig& config, const MergeOptions& options) {
       out.id = id;
       out.ok = record.ok;
       if (out.ok) {
-        const fs::path base = dir / "skeletons" / id;
-        out.skeleton_json = read_file(base.string() + ".json");
-        out.skeleton_obj = read_file(base.string() + ".obj");
-        out.display_json = read_file(base.string() + ".display.json");
+        const std::string base = (dir / "skeletons" / id).string();
+        // The exports are read when they are written; a missing one stops the merge here,
+        // before any output is touched.
+        for (const char* suffix : {".json", ".obj", ".display.json"}) {
+          std::error_code error;
+          if (!fs::is_regular_file(base + suffix, error)) {
+            throw std::runtime_error(shard_name(k, n) + ": " + base + suffix +
+                                     ": missing (the shard lists model '" + id + "' as prepared)");
+          }
+        }
+        out.exports = [base] {
+          return ModelExports{read_file(base + ".json"), read_file(base + ".obj"),
+                              read_file(base + ".display.json")};
+        };
       } else {
         out.failed_stage = record.stage;
         out.error = record.reason;
@@ -225,8 +235,9 @@ RunReport run_merge(const RunConfig& config, const MergeOptions& options) {
     } else {
       db.add_failed_pair(static_cast<int>(k), o.a, o.b, o.error);
     }
-    totals.add(o);
+    totals.add(std::move(o));
   }
+  totals.sort_by_sequence();
   figures.timings_seconds = {{"total", std::chrono::duration<double>(std::chrono::steady_clock::now() - merge_start).count()},
                              {"extraction", extraction},
                              {"features", features},

@@ -33,18 +33,23 @@ PreparedModel fail(PreparedModel model, std::string stage, std::string error) {
 }
 
 // Parses a payload (from the cache or a child) into the model; throws on a malformed payload.
-void take_payload(PreparedModel& model, const std::string& text, const std::string& source) {
+// Fills the extraction fields of `model` and returns the skeleton as extracted.
+SkeletonGraph take_payload(PreparedModel& model, const std::string& text, const std::string& source) {
   json payload = json::parse(text);
   if (payload.value("format", "") != "evbatch.skeleton_extraction" ||
       payload.value("version", 0) != kExtractionPayloadVersion) {
     throw std::runtime_error(source + ": not an evbatch skeleton extraction payload");
   }
-  model.raw_skeleton = skeleton_from_json(payload.at("skeleton"), source);
+  SkeletonGraph raw = skeleton_from_json(payload.at("skeleton"), source);
   payload.erase("skeleton");
-  model.display_mesh = payload.at("display_mesh");  // exported beside the skeleton, not in models.json
+  // Exported beside the skeleton, not in models.json.
+  model.display_mesh = payload.at("display_mesh").dump();
+  model.display_mesh.shrink_to_fit();  // dump() grows it geometrically; it is kept to the end
   payload.erase("display_mesh");
   model.bbox_diagonal = payload.at("input_check").at("bbox_diagonal").get<double>();
   model.extraction = std::move(payload);
+  model.raw_skeleton_nodes = raw.node_count();
+  return raw;
 }
 }  // namespace
 
@@ -143,11 +148,12 @@ PreparedModel prepare_model(const ModelSpec& spec, const ModelStageContext& cont
 
   // Skeleton: cache, else a fresh child process; a corrupt entry is reported and recomputed.
   bool have_payload = false;
+  SkeletonGraph raw_skeleton;
   const SkeletonCache::LoadResult cached =
       context.cache != nullptr ? context.cache->load(model.cache_key) : SkeletonCache::LoadResult{};
   if (cached.status == SkeletonCache::LoadResult::kHit) {
     try {
-      take_payload(model, cached.payload, context.cache->entry_path(model.cache_key));
+      raw_skeleton = take_payload(model, cached.payload, context.cache->entry_path(model.cache_key));
       model.cache_hit = have_payload = true;
     } catch (const std::exception& e) {
       model.cache_problem = std::string(e.what()) + " (recomputed)";
@@ -165,7 +171,7 @@ PreparedModel prepare_model(const ModelSpec& spec, const ModelStageContext& cont
     model.extracted = true;
     if (!child.ok) return fail(std::move(model), "skeleton", child.error);
     try {
-      take_payload(model, child.payload, spec.mesh);
+      raw_skeleton = take_payload(model, child.payload, spec.mesh);
     } catch (const std::exception& e) {
       return fail(std::move(model), "skeleton", e.what());
     }
@@ -184,7 +190,7 @@ PreparedModel prepare_model(const ModelSpec& spec, const ModelStageContext& cont
 
   const auto start = std::chrono::steady_clock::now();
   try {
-    model.simplified = simplify_skeleton(model.raw_skeleton, config.skeleton.simplify);
+    model.simplified = simplify_skeleton(raw_skeleton, config.skeleton.simplify);
     FeatureGraphResult built = build_feature_graph(model.simplified.skeleton, config.skeleton.features);
     model.features = std::move(built.graph);
     model.mds = built.mds;

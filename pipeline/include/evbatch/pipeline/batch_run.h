@@ -1,15 +1,16 @@
 #pragma once
-// The main job: a TBB flow graph over a model collection (fgbzip2 shape: a source, unlimited
-// compute nodes, a sequencer, a serial writer). Models are prepared in parallel; a pair is
-// matched as soon as both its models are ready; each result goes to results.sqlite as it comes
-// (a serial node before the sequencer) and then reaches the writer in pair order, so every output
-// file is byte-identical for any thread count.
+// The main job: a TBB flow graph over a model collection (a source, unlimited compute nodes, a
+// serial store). Models are prepared in parallel; a pair is matched as soon as both its models
+// are ready; the store puts each result into results.sqlite and folds it into the run's totals
+// as it comes, and the totals are put in pair order when the graph is done, so every output file
+// is byte-identical for any thread count and no result waits in memory for an earlier pair.
 //
 // The same job split over N processes (docs/cluster.md): `--shard K/N` runs the pairs of shard K
 // (shard_plan.h) into <output_dir>/shards/K-of-N/, and run_merge() combines the N shard results
 // into exactly the outputs of a single run. Both end in write_run_outputs().
 
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -60,6 +61,13 @@ struct RunReport {
 
 // --- The final output writing shared by the single run and the merge. ---
 
+// A model's skeleton exports, the bytes of its three files in skeletons/.
+struct ModelExports {
+  std::string skeleton_json;  // skeletons/<id>.json
+  std::string skeleton_obj;   // skeletons/<id>.obj
+  std::string display_json;   // skeletons/<id>.display.json: the 3D display proxy
+};
+
 // What the outputs need of one model: what a run has in memory, or a merge reads from a shard.
 struct ModelOutputs {
   std::string id;
@@ -67,15 +75,18 @@ struct ModelOutputs {
   bool ok = false;
   std::string failed_stage;   // when !ok
   std::string error;          // when !ok
-  std::string skeleton_json;  // skeletons/<id>.json (when ok)
-  std::string skeleton_obj;   // skeletons/<id>.obj (when ok)
-  std::string display_json;   // skeletons/<id>.display.json: the 3D display proxy (when ok)
+  // Makes the exports (a run, from its prepared model) or reads them (a merge, from the shard)
+  // when they are written, one model at a time: a run never holds every model's export text
+  // (about 0.35 MB a model). Set when ok; throws std::runtime_error naming a file it cannot read.
+  std::function<ModelExports()> exports;
 };
 
-// The pair results folded in pair order (the writer's running totals).
+// The pair results folded as they come (the store's running totals); sort_by_sequence() puts
+// them in pair order. Every sum is of integers or timings, so the order does not change them.
 struct PairTotals {
   std::vector<eval::ScoredPair> scored;
   struct Answered {
+    int sequence = 0;  // the pair's position in the run's pair list
     std::string a, b;  // model ids
     bool scored = false;
     bool truncated = false;
@@ -94,7 +105,11 @@ struct PairTotals {
   int truncated = 0;
   std::map<int, int> search_steps;  // pairs per answering search step (match_feature_graphs.h)
   bool pair_files = true;           // the pairs' files are in pairs/ (RunConfig::writes_pair_files)
-  void add(const PairOutcome& outcome);  // outcome.match_seconds < 0 marks a resumed pair
+  // The sequence of each scored pair and failed pair, beside `scored` and `failed_pairs`.
+  std::vector<int> scored_sequence, failed_sequence;
+  void add(PairOutcome&& outcome);  // outcome.match_seconds < 0 marks a resumed pair
+  // Puts answered, scored and failed_pairs in pair order (by sequence).
+  void sort_by_sequence();
 };
 
 // The figures of summary.json that describe the execution, not the results.
@@ -116,10 +131,10 @@ struct RunFigures {
 // Writes models.json, skeletons/, tables/, collection.json, results.sqlite, report/ and
 // summary.json (last) into the claimed folder `dir`, listing each file in its marker before
 // writing it; the pair files of `totals` are already there, and `db` (results_db.h) holds every
-// pair. `models` in config order. Returns the counts of a RunReport. Throws DiskFullError when
+// pair. `models` in config order; `totals` is consumed (its pairs move into the report). Returns the counts of a RunReport. Throws DiskFullError when
 // the disk fills up (summary.json is then not written).
 RunReport write_run_outputs(const RunConfig& config, OutputDir& dir,
-                            const std::vector<ModelOutputs>& models, const PairTotals& totals,
+                            const std::vector<ModelOutputs>& models, PairTotals& totals,
                             const RunFigures& figures, ResultsDb& db, bool quiet);
 
 }  // namespace evbatch::pipeline

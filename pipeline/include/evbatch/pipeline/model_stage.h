@@ -24,8 +24,10 @@ struct PreparedModel {
   bool extracted = false;
   std::string cache_problem;  // a corrupt entry (recomputed) or an entry that could not be stored
   nlohmann::json extraction;  // the cached payload minus the skeleton (check, wrap, timings)
-  nlohmann::json display_mesh;  // the 3D display proxy (extract_worker.h's display_mesh_json)
-  SkeletonGraph raw_skeleton;
+  // The 3D display proxy (extract_worker.h's display_mesh_json) as compact JSON text: text takes
+  // about half the memory of the parsed document, and it is only read back when exported.
+  std::string display_mesh;
+  int raw_skeleton_nodes = 0;  // nodes of the skeleton as extracted (its graph is not kept)
   SimplifySkeletonResult simplified;
   FeatureGraph features;
   MdsResult mds;

@@ -23,7 +23,7 @@ struct PairAnswer {
 };
 
 struct PairOutcome {
-  int sequence = 0;           // position in the run's pair list (the sequencer's key)
+  int sequence = 0;           // position in the run's pair list
   std::string a, b;           // model ids, a < b
   bool ok = false;
   std::string error;          // when !ok: which model failed, or the matcher's error
