@@ -3,6 +3,7 @@
 #include <tbb/flow_graph.h>
 #include <tbb/global_control.h>
 #include <tbb/info.h>
+#include <tbb/task_arena.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -324,7 +325,7 @@ PairExecution execute_pairs(const RunConfig& config, const RunOptions& options,
   // final bytes, do not depend on the order, and the totals are sorted at the end. Nothing waits
   // for an earlier pair (whose model may still be being extracted), so the results in memory are
   // the totals and the pairs being matched.
-  tbb::flow::function_node<PairOutcome> store(graph, serial, [&](PairOutcome o) {
+  tbb::flow::function_node<PairOutcome, tbb::flow::continue_msg> store(graph, serial, [&](PairOutcome o) {
     if (db != nullptr) {
       if (o.ok) {
         db->add_pair(pair_indices[o.sequence], *o.file);
@@ -346,11 +347,21 @@ PairExecution execute_pairs(const RunConfig& config, const RunOptions& options,
     }
     run.totals.add(std::move(o));
     progress.update(models_done, model_count, pairs_done, pair_count);
+    return tbb::flow::continue_msg{};
   });
+  // At most `window` pairs are matched or wait for the store at a time: the store is serial (and
+  // can be slower than the matchers), and a waiting result holds its pair file. Ready pairs
+  // beyond the window wait as indices.
+  const std::size_t window = 8 * static_cast<std::size_t>(tbb::this_task_arena::max_concurrency());
+  tbb::flow::queue_node<int> ready_pairs(graph);
+  tbb::flow::limiter_node<int> admit(graph, window);
   tbb::flow::make_edge(model_source, prepare);
   tbb::flow::make_edge(prepare, on_model_ready);
-  tbb::flow::make_edge(tbb::flow::output_port<0>(on_model_ready), match);
+  tbb::flow::make_edge(tbb::flow::output_port<0>(on_model_ready), ready_pairs);
+  tbb::flow::make_edge(ready_pairs, admit);
+  tbb::flow::make_edge(admit, match);
   tbb::flow::make_edge(match, store);
+  tbb::flow::make_edge(store, admit.decrementer());
   model_source.activate();
   graph.wait_for_all();
   progress.finish();
