@@ -560,8 +560,8 @@ RunReport write_run_outputs(const RunConfig& config, OutputDir& dir,
   if (config.matching.run_assignment) methods.push_back(eval::name(eval::Method::kAssignment));
   std::vector<LevelStatistics> levels;
   for (const auto& [level, stats] : totals.levels) levels.push_back(stats);
-  // Each table is rendered when it is written: the per-pair ones grow with the pairs (pairs.csv
-  // is about 0.4 kB a pair), so they are not all held at once.
+  // Each table is rendered when it is written: the per-pair ones grow with the pairs, so they are
+  // not all held at once.
   using Render = std::function<std::string()>;
   std::vector<std::pair<std::string, Render>> table_files = {
       {"methods.md", [&] { return eval::method_table_markdown(scored, methods); }},
@@ -575,8 +575,12 @@ RunReport write_run_outputs(const RunConfig& config, OutputDir& dir,
       {"confidence.csv", [&] { return eval::confidence_table_csv(scored, methods, thresholds); }},
       {"search_steps.md", [&] { return eval::search_step_table_markdown(totals.search_steps); }},
       {"search_steps.csv", [&] { return eval::search_step_table_csv(totals.search_steps); }},
-      {"coverage.csv", [&] { return eval::coverage_table_csv(coverage); }},
-      {"pairs.csv", [&] { return eval::pair_matrix_csv(scored, ids, methods); }}};
+      {"coverage.csv", [&] { return eval::coverage_table_csv(coverage); }}};
+  // pairs.csv, one row per pair and method (about 0.3 kB a pair), is a per-pair file like the
+  // pair files and follows their limit; results.sqlite's pair_count_details holds the same rows.
+  if (totals.pair_files) {
+    table_files.emplace_back("pairs.csv", [&] { return eval::pair_matrix_csv(scored, ids, methods); });
+  }
   for (const std::string& method : methods) {
     table_files.emplace_back("pairs_" + method + ".md",
                              [&] { return eval::pair_matrix_markdown(scored, ids, method); });

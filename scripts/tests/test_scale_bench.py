@@ -2,7 +2,7 @@
 """Tests of scripts/scale-bench with a stand-in evbatch (a script that writes a summary.json and
 a pair file into --out) and a two-model source config of tetrahedra written here: the collection
 is made, both runs are measured and recorded in scale.json, and a folder the script did not make
-is refused.
+is refused; scripts/scale-plot turns two records into the table and a well-formed SVG.
 
 Run: python3 scripts/tests/test_scale_bench.py   (exit status 0 when all pass)
 """
@@ -13,10 +13,12 @@ import subprocess
 import sys
 import tempfile
 import unittest
+import xml.etree.ElementTree
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(os.path.dirname(HERE))
 BENCH = os.path.join(ROOT, "scripts", "scale-bench")
+PLOT = os.path.join(ROOT, "scripts", "scale-plot")
 
 STAND_IN = r'''#!/usr/bin/env python3
 import json, os, sys
@@ -102,6 +104,36 @@ class ScaleBenchTest(unittest.TestCase):
         self.assertIn("| 5 | 10 | cold |", result.stdout)
         # A second run into its own folder replaces it.
         self.assertEqual(self.bench(out, models=4).returncode, 0)
+
+    def test_plot_and_table_of_two_records(self):
+        outs = [os.path.join(self.dir, f"bench{n}") for n in (3, 5)]
+        for out, n in zip(outs, (3, 5)):
+            self.assertEqual(self.bench(out, models=n).returncode, 0)
+        self.assertIsNone(json.load(open(os.path.join(outs[0], "scale.json")))["runs"]["cold"]
+                          ["report_index_load_ms"])  # the stand-in writes no report
+        plot = os.path.join(self.dir, "scale.svg")
+        result = subprocess.run([sys.executable, PLOT, outs[1], outs[0], "--svg", plot],
+                                capture_output=True, text=True)
+        self.assertEqual(result.returncode, 0, result.stderr)
+        rows = [l for l in result.stdout.splitlines() if l.startswith("| ") and "---" not in l][1:]
+        # Sorted by pairs whatever the argument order, cold then warm.
+        self.assertEqual([r.split(" | ")[:3] for r in rows],
+                         [["| 3", "3", "cold"], ["| 3", "3", "warm"], ["| 5", "10", "cold"], ["| 5", "10", "warm"]])
+        self.assertTrue(all(r.endswith("| - | 0.500 / 0.250 |") for r in rows))
+        tree = xml.etree.ElementTree.parse(plot)  # well-formed SVG
+        paths = tree.getroot().findall("{http://www.w3.org/2000/svg}path")
+        self.assertEqual(len(paths), 6)  # one line per series
+        self.assertIn("slope 1 (per pair)", open(plot).read())
+        with open(plot, "rb") as f:
+            first = f.read()
+        subprocess.run([sys.executable, PLOT, outs[0], outs[1], "--svg", plot], check=True,
+                       capture_output=True)
+        with open(plot, "rb") as f:
+            self.assertEqual(f.read(), first)  # the same records give the same bytes
+        missing = subprocess.run([sys.executable, PLOT, os.path.join(self.dir, "nowhere")],
+                                 capture_output=True, text=True)
+        self.assertNotEqual(missing.returncode, 0)
+        self.assertIn("nowhere/scale.json", missing.stderr)
 
     def test_refuses_a_folder_it_did_not_make(self):
         out = os.path.join(self.dir, "mine")

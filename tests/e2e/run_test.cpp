@@ -195,11 +195,9 @@ TEST(E2eRun, SmallZooRunAndCachedRerun) {
   EXPECT_EQ(summary_figures(again), summary_figures(summary));
 }
 
-// Skeletons do not depend on the executable (MCF's order is heap-independent), so the cache key
-// holds no executable hash: another build, here a copy of the binary with other bytes, reuses
-// every cached skeleton and writes the same outputs.
-// Above outputs.pair_files_max_models the run writes no pair files, no collection.json and no
-// pair pages, and the same results.sqlite and tables; --resume then recomputes the pairs.
+// Above outputs.pair_files_max_models the run writes no pair files, no collection.json, no
+// tables/pairs.csv and no pair pages, and the same results.sqlite and other tables; --resume then
+// recomputes the pairs.
 TEST(E2eRun, WithoutPairFilesTheDatabaseAndTablesAreTheSame) {
   REQUIRE_ZOO(meshes);
   TempDir dir("no-pair-files");
@@ -216,8 +214,12 @@ TEST(E2eRun, WithoutPairFilesTheDatabaseAndTablesAreTheSame) {
   EXPECT_FALSE(fs::exists(dir / "b" / "report" / "pairs"));
   EXPECT_TRUE(fs::exists(dir / "b" / "report" / "index.html"));
   EXPECT_FALSE(fs::exists(dir / "b" / "collection.json"));  // a per-pair file too
+  EXPECT_TRUE(fs::exists(dir / "a" / "tables" / "pairs.csv"));
+  EXPECT_FALSE(fs::exists(dir / "b" / "tables" / "pairs.csv"));  // per pair: in results.sqlite
   std::vector<std::string> same = {"results.sqlite", "models.json"};
-  for (const std::string& table : files_in(dir / "a" / "tables")) same.push_back("tables/" + table);
+  for (const std::string& table : files_in(dir / "a" / "tables")) {
+    if (table != "pairs.csv") same.push_back("tables/" + table);
+  }
   EXPECT_GT(same.size(), 10u);
   for (const std::string& name : same) {
     EXPECT_EQ(read_bytes(dir / "a" / name), read_bytes(dir / "b" / name)) << name;
@@ -229,6 +231,9 @@ TEST(E2eRun, WithoutPairFilesTheDatabaseAndTablesAreTheSame) {
   EXPECT_EQ(read_bytes(dir / "a" / "results.sqlite"), read_bytes(dir / "b" / "results.sqlite"));
 }
 
+// Skeletons do not depend on the executable (MCF's order is heap-independent), so the cache key
+// holds no executable hash: another build, here a copy of the binary with other bytes, reuses
+// every cached skeleton and writes the same outputs.
 TEST(E2eRun, ARebuiltBinaryReusesTheSkeletonCache) {
   REQUIRE_ZOO(meshes);
   TempDir dir("rebuilt");
