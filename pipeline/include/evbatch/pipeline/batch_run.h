@@ -131,8 +131,9 @@ struct RunFigures {
 // Writes models.json, skeletons/, tables/, collection.json, results.sqlite, report/ and
 // summary.json (last) into the claimed folder `dir`, listing each file in its marker before
 // writing it; the pair files of `totals` are already there, and `db` (results_db.h) holds every
-// pair. `models` in config order; `totals` is consumed (its pairs move into the report). Returns the counts of a RunReport. Throws DiskFullError when
-// the disk fills up (summary.json is then not written).
+// pair. `models` in config order; `totals` is consumed (its pairs move into the report). Returns
+// the counts of a RunReport. Throws DiskFullError when the disk fills up (summary.json is then
+// not written).
 RunReport write_run_outputs(const RunConfig& config, OutputDir& dir,
                             const std::vector<ModelOutputs>& models, PairTotals& totals,
                             const RunFigures& figures, ResultsDb& db, bool quiet);
