@@ -186,14 +186,12 @@ ModelOutputs model_outputs(const PreparedModel& m) {
 std::set<std::string> model_export_names(const std::vector<std::string>& ids) {
   std::set<std::string> names = {"models.json"};
   for (const std::string& id : ids) {
-    names.insert("skeletons/" + id + ".json");
-    names.insert("skeletons/" + id + ".obj");
-    names.insert("skeletons/" + id + ".display.json");
+    for (const auto& [suffix, field] : kModelExportFiles) names.insert("skeletons/" + id + suffix);
   }
   return names;
 }
 
-// models.json and skeletons/<id>.{json,obj}: the same files in a run's and in a shard's folder.
+// models.json and skeletons/<id>.*: the same files in a run's and in a shard's folder.
 // Adds what it wrote to `written`.
 void write_model_exports(const fs::path& out_dir, const std::vector<ModelOutputs>& models,
                          std::set<std::string>& written) {
@@ -203,12 +201,10 @@ void write_model_exports(const fs::path& out_dir, const std::vector<ModelOutputs
     if (!m.ok) continue;
     const std::string base = "skeletons/" + m.id;
     const ModelExports exports = m.exports();
-    write_file_atomic((out_dir / (base + ".json")).string(), exports.skeleton_json);
-    write_file_atomic((out_dir / (base + ".obj")).string(), exports.skeleton_obj);
-    write_file_atomic((out_dir / (base + ".display.json")).string(), exports.display_json);
-    written.insert(base + ".json");
-    written.insert(base + ".obj");
-    written.insert(base + ".display.json");
+    for (const auto& [suffix, field] : kModelExportFiles) {
+      write_file_atomic((out_dir / (base + suffix)).string(), exports.*field);
+      written.insert(base + suffix);
+    }
   }
   write_models_file((out_dir / "models.json").string(), records);
   written.insert("models.json");
@@ -386,7 +382,7 @@ std::set<std::string> previous_report_files(const OutputDir& dir) {
 
 void PairTotals::add(PairOutcome&& o) {
   if (!o.ok) {
-    failed_pairs.push_back({o.a, o.b, o.error});
+    failed_pairs.push_back({std::move(o.a), std::move(o.b), std::move(o.error)});
     failed_sequence.push_back(o.sequence);
     return;
   }
@@ -396,14 +392,15 @@ void PairTotals::add(PairOutcome&& o) {
     match_seconds += o.match_seconds;
   }
   ++matched;
-  answered.push_back({o.sequence, o.a, o.b, o.scored, o.truncated, o.electors, std::move(o.answer)});
-  PairAnswer& answer = answered.back().answer;
+  answered.push_back({o.sequence, std::move(o.a), std::move(o.b), o.scored, o.truncated, o.electors,
+                      std::move(o.answer)});
+  Answered& entry = answered.back();
   const auto shared = [&](const std::string& id, std::shared_ptr<const std::vector<std::string>>& l) {
     auto [it, inserted] = labels.emplace(id, l);
     if (!inserted && *it->second == *l) l = it->second;
   };
-  shared(o.a, answer.labels_a);
-  shared(o.b, answer.labels_b);
+  shared(entry.a, entry.answer.labels_a);
+  shared(entry.b, entry.answer.labels_b);
   electors += o.electors;
   truncated += o.truncated ? 1 : 0;
   ++search_steps[o.search_step];

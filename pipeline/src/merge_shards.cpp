@@ -185,7 +185,7 @@ RunReport run_merge(const RunConfig& config, const MergeOptions& options) {
         const std::string base = (dir / "skeletons" / id).string();
         // The exports are read when they are written; a missing one stops the merge here,
         // before any output is touched.
-        for (const char* suffix : {".json", ".obj", ".display.json"}) {
+        for (const auto& [suffix, field] : kModelExportFiles) {
           std::error_code error;
           if (!fs::is_regular_file(base + suffix, error)) {
             throw std::runtime_error(shard_name(k, n) + ": " + base + suffix +
@@ -193,8 +193,9 @@ RunReport run_merge(const RunConfig& config, const MergeOptions& options) {
           }
         }
         out.exports = [base] {
-          return ModelExports{read_file(base + ".json"), read_file(base + ".obj"),
-                              read_file(base + ".display.json")};
+          ModelExports exports;
+          for (const auto& [suffix, field] : kModelExportFiles) exports.*field = read_file(base + suffix);
+          return exports;
         };
       } else {
         out.failed_stage = record.stage;

@@ -9,6 +9,7 @@
 // (shard_plan.h) into <output_dir>/shards/K-of-N/, and run_merge() combines the N shard results
 // into exactly the outputs of a single run. Both end in write_run_outputs().
 
+#include <array>
 #include <cstdint>
 #include <functional>
 #include <map>
@@ -16,6 +17,7 @@
 #include <nlohmann/json.hpp>
 #include <set>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "evbatch/eval/run_files.h"
@@ -67,6 +69,12 @@ struct ModelExports {
   std::string skeleton_obj;   // skeletons/<id>.obj
   std::string display_json;   // skeletons/<id>.display.json: the 3D display proxy
 };
+
+// Each export's file, skeletons/<id><suffix>, and its field: the one list that names them.
+inline constexpr std::array<std::pair<const char*, std::string ModelExports::*>, 3>
+    kModelExportFiles = {{{".json", &ModelExports::skeleton_json},
+                          {".obj", &ModelExports::skeleton_obj},
+                          {".display.json", &ModelExports::display_json}}};
 
 // What the outputs need of one model: what a run has in memory, or a merge reads from a shard.
 struct ModelOutputs {
