@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -231,11 +232,12 @@ void publish_report(OutputDir& dir, const fs::path& staging, const eval::ReportR
 }
 
 // The flow graph over a subset of the run: `model_indices` are prepared, `pair_indices` (into
-// `all_pairs`) matched, pair files written to <out_dir>/pairs.
+// `all_pairs`) matched into `db`, pair files written to <out_dir>/pairs when `pair_files`.
+// A resumed run reuses a pair whose inputs are unchanged: from its pair file when the run writes
+// pair files, else from the pairs `db` stored from the interrupted run (ResultsDb::reopen).
 struct PairExecution {
   std::vector<PreparedModel> models;  // by config index; only model_indices are prepared
   PairTotals totals;
-  json pair_records = json::array();  // shards: per pair in order, index, ids, ok, fingerprint or error
   double pairs_stage_wall = 0.0;
 };
 
@@ -243,7 +245,7 @@ PairExecution execute_pairs(const RunConfig& config, const RunOptions& options,
                             const CacheAccess& cache, const std::vector<int>& model_indices,
                             const std::vector<std::pair<int, int>>& all_pairs,
                             const std::vector<int>& pair_indices, const fs::path& out_dir,
-                            bool pair_files, ResultsDb* db, Progress& progress) {
+                            bool pair_files, ResultsDb& db, Progress& progress) {
   ModelStageContext context{&config, cache.cache.get(), options.executable, cache.scratch_dir};
   const int model_count = static_cast<int>(model_indices.size());
   const int pair_count = static_cast<int>(pair_indices.size());
@@ -258,8 +260,16 @@ PairExecution execute_pairs(const RunConfig& config, const RunOptions& options,
     pairs_of[all_pairs[pair_indices[s]].second].push_back(s);
   }
   auto pair_at = [&](int s) { return all_pairs[pair_indices[s]]; };
+  // The database's stored pairs by model ids (read-only while the graph runs).
+  std::map<std::pair<std::string, std::string>, const ResultsDb::StoredPair*> stored;
+  for (const ResultsDb::StoredPair& p : db.stored_pairs()) stored.emplace(std::make_pair(p.a, p.b), &p);
+  auto stored_of = [&](const std::string& a, const std::string& b) -> const ResultsDb::StoredPair* {
+    const auto it = stored.find({a, b});
+    return it == stored.end() ? nullptr : it->second;
+  };
   std::vector<char> model_done(config.models.size(), 0);
   int models_done = 0, pairs_done = 0;
+  std::atomic<int> pairs_ready{0};  // pairs sent to the matchers so far
 
   using tbb::flow::unlimited;
   using tbb::flow::serial;
@@ -291,7 +301,10 @@ PairExecution execute_pairs(const RunConfig& config, const RunOptions& options,
     ++models_done;
     progress.update(models_done, model_count, pairs_done, pair_count);
     for (int s : pairs_of[m]) {
-      if (model_done[pair_at(s).first] && model_done[pair_at(s).second]) std::get<0>(ports).try_put(s);
+      if (model_done[pair_at(s).first] && model_done[pair_at(s).second]) {
+        ++pairs_ready;
+        std::get<0>(ports).try_put(s);
+      }
     }
   });
   std::once_flag pairs_started;
@@ -306,15 +319,25 @@ PairExecution execute_pairs(const RunConfig& config, const RunOptions& options,
     const PreparedModel& b = run.models[pair_at(s).second];
     const std::string path = (out_dir / "pairs" / pair_file_name(a.spec.id, b.spec.id)).string();
     PairOutcome outcome;
-    if (options.resume && a.ok && b.ok &&
-        load_pair_outcome(path, pair_fingerprint(a, b, config), s, outcome)) {
+    const ResultsDb::StoredPair* kept = nullptr;
+    if (options.resume && a.ok && b.ok && !pair_files) {
+      kept = stored_of(a.spec.id, b.spec.id);
+      if (kept != nullptr && (!kept->ok || kept->fingerprint != pair_fingerprint(a, b, config))) kept = nullptr;
+    }
+    if (kept != nullptr) {
+      // Its results are read from the database by the store.
+      outcome.sequence = s;
+      outcome.ok = true;
+      outcome.stored_id = kept->id;
+      outcome.match_seconds = -1.0;  // marks a resumed pair
+    } else if (options.resume && a.ok && b.ok && pair_files &&
+               load_pair_outcome(path, pair_fingerprint(a, b, config), s, outcome)) {
       outcome.match_seconds = -1.0;  // marks a resumed pair
     } else {
       outcome = match_pair(s, a, b, config);
       // Written here, in parallel (every name is already in the marker).
       if (outcome.ok && pair_files) write_pair_file(path, *outcome.file);
     }
-    if (db == nullptr) outcome.file.reset();
     return outcome;
   }, kPairPriority);
   // Results reach the database and the totals as they come: the database's content, and so its
@@ -322,25 +345,25 @@ PairExecution execute_pairs(const RunConfig& config, const RunOptions& options,
   // for an earlier pair (whose model may still be being extracted), so the results in memory are
   // the totals and the pairs being matched.
   tbb::flow::function_node<PairOutcome, tbb::flow::continue_msg> store(graph, serial, [&](PairOutcome o) {
-    if (db != nullptr) {
+    const int index = pair_indices[o.sequence];
+    if (o.stored_id < 0) {
+      db.keep_pair(o.stored_id, index);
+      const int sequence = o.sequence;
+      o = db.outcome(index, sequence);
+      o.match_seconds = -1.0;
+    } else {
+      if (const ResultsDb::StoredPair* old = stored_of(o.a, o.b)) db.drop_pair(old->id);
       if (o.ok) {
-        db->add_pair(pair_indices[o.sequence], *o.file);
+        db.add_pair(index, *o.file);
       } else {
-        db->add_failed_pair(pair_indices[o.sequence], o.a, o.b, o.error);
+        db.add_failed_pair(index, o.a, o.b, o.error);
       }
     }
     o.file.reset();
     ++pairs_done;
+    // Caught up with the matchers (say, waiting for an extraction): what is written is committed.
+    if (pairs_done == pairs_ready.load()) db.flush();
     last_pair_end = std::chrono::steady_clock::now();
-    if (options.shard_count > 0) {  // shard.json lists them
-      json record = {{"index", pair_indices[o.sequence]}, {"a", o.a}, {"b", o.b}, {"ok", o.ok}};
-      if (o.ok) {
-        record["fingerprint"] = o.fingerprint;
-      } else {
-        record["error"] = o.error;
-      }
-      run.pair_records.push_back(std::move(record));
-    }
     run.totals.add(std::move(o));
     progress.update(models_done, model_count, pairs_done, pair_count);
     return tbb::flow::continue_msg{};
@@ -362,8 +385,6 @@ PairExecution execute_pairs(const RunConfig& config, const RunOptions& options,
   graph.wait_for_all();
   progress.finish();
   run.totals.sort_by_sequence();
-  std::sort(run.pair_records.begin(), run.pair_records.end(),
-            [](const json& x, const json& y) { return x.at("index").get<int>() < y.at("index").get<int>(); });
   if (first_pair_start != std::chrono::steady_clock::time_point{}) {
     run.pairs_stage_wall = std::chrono::duration<double>(last_pair_end - first_pair_start).count();
   }
@@ -792,8 +813,9 @@ RunReport run_batch(const RunConfig& config, const RunOptions& options) {
   OutputDir dir = OutputDir::claim(dir_path, {"shards"});
   const fs::path out_dir(dir_path);
   // Listed before anything is written, so a killed run leaves nothing unlisted; a resumed run
-  // keeps its pair files (each is checked again before it is reused). Shards always write theirs.
-  const bool pair_files = sharded || writes_pair_files(config);
+  // keeps its pair files (each is checked again before it is reused), or, without pair files,
+  // its database.
+  const bool pair_files = writes_pair_files(config);
   std::set<std::string> pair_names;
   for (int k : pair_files ? pair_indices : std::vector<int>{}) {
     pair_names.insert("pairs/" + pair_file_name(config.models[all_pairs[k].first].id,
@@ -805,15 +827,30 @@ RunReport run_batch(const RunConfig& config, const RunOptions& options) {
     std::set<std::string> planned = model_export_names(ids);
     planned.insert(pair_names.begin(), pair_names.end());
     planned.insert(sharded ? "shard.json" : "summary.json");
-    if (!sharded) {
-      const std::set<std::string> db_names = results_db_names();
-      planned.insert(db_names.begin(), db_names.end());
-    }
+    const std::set<std::string> db_names = results_db_names();
+    planned.insert(db_names.begin(), db_names.end());
     dir.record(planned);
   }
+  // The results database; a resumed run without pair files continues the interrupted run's (or
+  // a copy of the finished run's), which its pairs are then taken from.
+  const std::string db_staging = results_db_staging_path(dir_path);
+  std::optional<ResultsDb> db;
   std::set<std::string> keep = previous_report_files(dir);
+  if (options.resume && !pair_files) {
+    try {
+      db = ResultsDb::reopen(db_staging, (out_dir / "results.sqlite").string());
+      for (const std::string& f : ResultsDb::staging_files(db_staging)) {
+        keep.insert(fs::path(f).filename().string());
+      }
+    } catch (const DiskFullError&) {
+      throw;
+    } catch (const std::runtime_error& e) {
+      progress.warning(std::string(e.what()) + ": every pair is matched again");
+    }
+  }
   if (options.resume) keep.insert(pair_names.begin(), pair_names.end());
   dir.remove_previous(keep);
+  if (!db) db = ResultsDb::create(db_staging);
   progress.log("evbatch: " + config.name +
                (sharded ? " shard " + std::to_string(options.shard) + "/" +
                               std::to_string(options.shard_count)
@@ -822,11 +859,11 @@ RunReport run_batch(const RunConfig& config, const RunOptions& options) {
                std::to_string(pair_indices.size()) + " pairs, " + std::to_string(threads) +
                " threads");
 
-  // A shard's pairs reach the database at the merge.
-  std::optional<ResultsDb> db;
-  if (!sharded) db = ResultsDb::create(results_db_staging_path(dir_path));
+  if (db->stored_pairs().size() > 0) {
+    progress.log("resume: " + std::to_string(db->stored_pairs().size()) + " pairs in " + db_staging);
+  }
   PairExecution run = execute_pairs(config, options, cache, model_indices, all_pairs, pair_indices,
-                                    out_dir, pair_files, db ? &*db : nullptr, progress);
+                                    out_dir, pair_files, *db, progress);
   run.totals.pair_files = pair_files;
 
   std::vector<ModelOutputs> outputs;
@@ -859,10 +896,20 @@ RunReport run_batch(const RunConfig& config, const RunOptions& options) {
     return write_run_outputs(config, dir, outputs, run.totals, figures, *db, options.quiet);
   }
 
-  // A shard: its model exports and pair files, then shard.json (last: it marks the shard done).
+  // A shard: its model exports, pair files and database (which the merge reads), then shard.json
+  // (last: it marks the shard done).
   std::set<std::string> written;
-  for (const PairTotals::Answered& a : run.totals.answered) written.insert("pairs/" + pair_file_name(a.a, a.b));
+  if (pair_files) {
+    for (const PairTotals::Answered& a : run.totals.answered) written.insert("pairs/" + pair_file_name(a.a, a.b));
+  }
   write_model_exports(out_dir, outputs, written);
+  {
+    std::vector<eval::ModelRecord> records;
+    for (const ModelOutputs& m : outputs) records.push_back(m.record);
+    db->add_models(records);
+    db->finish((out_dir / "results.sqlite").string());
+    written.insert("results.sqlite");
+  }
   RunReport report;
   report.models = static_cast<int>(model_indices.size());
   report.pairs = static_cast<int>(pair_indices.size());
@@ -873,13 +920,13 @@ RunReport run_batch(const RunConfig& config, const RunOptions& options) {
   for (const ModelOutputs& m : outputs) report.failed_models += m.ok ? 0 : 1;
   figures.timings_seconds["total"] = seconds_since(run_start);
   const json manifest = {{"format", "evbatch.shard"},
-                         {"version", 1},
+                         {"version", kShardManifestVersion},
                          {"name", config.name},
                          {"shard", options.shard},
                          {"shards", options.shard_count},
                          {"config_fingerprint", config_fingerprint(config, options.shard_count)},
                          {"models", model_figures},
-                         {"pairs", run.pair_records},
+                         {"pairs", report.pairs},
                          {"threads", threads},
                          {"timings_seconds", figures.timings_seconds}};
   report.summary_path = (out_dir / "shard.json").string();

@@ -80,7 +80,7 @@ RunReport run_merge(const RunConfig& config, const MergeOptions& options) {
       continue;
     }
     json& m = manifests[k - 1] = read_shard_json(manifest, shard_name(k, n));
-    if (m.value("format", "") != "evbatch.shard" || m.value("version", 0) != 1 ||
+    if (m.value("format", "") != "evbatch.shard" || m.value("version", 0) != kShardManifestVersion ||
         m.value("shard", 0) != k || m.value("shards", 0) != n) {
       throw std::runtime_error(shard_name(k, n) + ": " + manifest.string() +
                                " is not the manifest of " + shard_name(k, n));
@@ -90,12 +90,9 @@ RunReport run_merge(const RunConfig& config, const MergeOptions& options) {
                                " was made from another config or other options than " +
                                config.source + " (rerun the shard)");
     }
-    std::vector<int> indices;
-    for (const json& p : m.at("pairs")) indices.push_back(p.at("index").get<int>());
-    if (indices != plan.shards[k - 1].pairs) {
-      throw std::runtime_error(shard_name(k, n) + ": " + manifest.string() +
-                               " lists other pairs than the shard plan (mesh files changed "
-                               "since the shard ran?)");
+    if (!fs::is_regular_file(manifest.parent_path() / "results.sqlite")) {
+      throw std::runtime_error(shard_name(k, n) + ": " + (manifest.parent_path() / "results.sqlite").string() +
+                               " absent (the shard's results)");
     }
   }
   if (!missing.empty()) {
@@ -110,33 +107,52 @@ RunReport run_merge(const RunConfig& config, const MergeOptions& options) {
                  config.models.size(), all_pairs.size());
   }
 
-  // Pair outcomes, in the run's pair order, from the shards' pair files (checked, then copied
-  // below file by file, so no pair file is held in memory).
-  std::vector<PairOutcome> outcomes(all_pairs.size());
-  std::vector<std::string> source_files(all_pairs.size());
+  // The shards' databases, copied into the run's: every pair once, those of the shard plan. The
+  // folder is ours (claimed above) and the staging database is one of its files.
+  dir.record(results_db_names());
+  ResultsDb db = ResultsDb::create(results_db_staging_path(config.output_dir));
+  std::vector<ResultsDb::StoredPair> pairs(all_pairs.size());
+  std::vector<int> shard_of(all_pairs.size(), 0);
   RunFigures figures;
   double extraction = 0, features = 0, matching = 0, pairs_wall_max = 0, shard_total_max = 0;
   for (int k = 1; k <= n; ++k) {
     const fs::path dir = shard_dir(config.output_dir, k, n);
-    const json& m = manifests[k - 1];
-    for (const json& p : m.at("pairs")) {
-      const int index = p.at("index").get<int>();
-      PairOutcome& o = outcomes[index];
-      if (p.at("ok").get<bool>()) {
-        const fs::path file = dir / "pairs" / pair_file_name(p.at("a").get<std::string>(), p.at("b").get<std::string>());
-        if (!load_pair_outcome(file.string(), p.at("fingerprint").get<std::string>(), index, o)) {
-          throw std::runtime_error(shard_name(k, n) + ": " + file.string() +
-                                   " is missing, unreadable or not the pair its shard.json names");
-        }
-        source_files[index] = file.string();
-        o.file.reset();  // read again when it is copied
-      } else {
-        o.sequence = index;
-        o.a = p.at("a").get<std::string>();
-        o.b = p.at("b").get<std::string>();
-        o.error = p.at("error").get<std::string>();
-      }
+    std::vector<ResultsDb::StoredPair> held;
+    try {
+      held = db.add_database((dir / "results.sqlite").string());
+    } catch (const DiskFullError&) {
+      throw;
+    } catch (const std::runtime_error& e) {
+      throw std::runtime_error(shard_name(k, n) + ": " + e.what());
     }
+    std::vector<int> indices;
+    for (const ResultsDb::StoredPair& p : held) indices.push_back(p.id);
+    if (indices != plan.shards[k - 1].pairs) {
+      throw std::runtime_error(shard_name(k, n) + ": " + (dir / "results.sqlite").string() +
+                               " holds other pairs than the shard plan (mesh files changed "
+                               "since the shard ran?)");
+    }
+    for (ResultsDb::StoredPair& p : held) {
+      const auto [first, second] = all_pairs[p.id];
+      if (p.a != config.models[first].id || p.b != config.models[second].id) {
+        throw std::runtime_error(shard_name(k, n) + ": " + (dir / "results.sqlite").string() +
+                                 ": pair " + std::to_string(p.id) + " is " + p.a + "__" + p.b +
+                                 ", not the config's " + config.models[first].id + "__" +
+                                 config.models[second].id);
+      }
+      // With pair files, the shard's file of each matched pair is copied below: it must be there
+      // and be the pair its database holds.
+      if (p.ok && writes_pair_files(config)) {
+        const fs::path file = dir / "pairs" / pair_file_name(p.a, p.b);
+        if (!read_pair_file_if_current(file.string(), p.fingerprint)) {
+          throw std::runtime_error(shard_name(k, n) + ": " + file.string() +
+                                   " is missing, unreadable or not the pair its results.sqlite holds");
+        }
+      }
+      shard_of[p.id] = k;
+      pairs[p.id] = std::move(p);
+    }
+    const json& m = manifests[k - 1];
     for (const json& model : m.at("models")) {
       figures.extractions += model.at("extracted").get<bool>() ? 1 : 0;
       figures.cache_hits += model.at("cache_hit").get<bool>() ? 1 : 0;
@@ -219,26 +235,37 @@ RunReport run_merge(const RunConfig& config, const MergeOptions& options) {
   const bool pair_files = writes_pair_files(config);
   std::set<std::string> pair_names = results_db_names();
   pair_names.insert("summary.json");
-  for (const PairOutcome& o : outcomes) {
-    if (o.ok && pair_files) pair_names.insert("pairs/" + pair_file_name(o.a, o.b));
+  for (const ResultsDb::StoredPair& p : pairs) {
+    if (p.ok && pair_files) pair_names.insert("pairs/" + pair_file_name(p.a, p.b));
   }
   dir.record(pair_names);
-  dir.remove_previous(previous_report_files(dir));
+  std::set<std::string> keep = previous_report_files(dir);
+  for (const std::string& f : ResultsDb::staging_files(results_db_staging_path(config.output_dir))) {
+    keep.insert(fs::path(f).filename().string());
+  }
+  dir.remove_previous(keep);
+  // The pair outcomes in the run's pair order, from the merged database; pair files copied from
+  // the shards one at a time.
   PairTotals totals;
   totals.pair_files = pair_files;
-  ResultsDb db = ResultsDb::create(results_db_staging_path(config.output_dir));
-  for (std::size_t k = 0; k < outcomes.size(); ++k) {
-    PairOutcome& o = outcomes[k];
-    if (o.ok) {
-      const std::string text = read_file(source_files[k]);
-      if (pair_files) write_file_atomic((out_dir / "pairs" / pair_file_name(o.a, o.b)).string(), text);
-      db.add_pair(static_cast<int>(k), eval::pair_file_from_json(json::parse(text), source_files[k]));
+  for (int index = 0; index < static_cast<int>(pairs.size()); ++index) {
+    ResultsDb::StoredPair& p = pairs[index];
+    PairOutcome o;
+    if (p.ok) {
+      o = db.outcome(index, index);
+      if (pair_files) {
+        const fs::path source = fs::path(shard_dir(config.output_dir, shard_of[index], n)) / "pairs" / pair_file_name(p.a, p.b);
+        write_file_atomic((out_dir / "pairs" / pair_file_name(p.a, p.b)).string(), read_file(source.string()));
+      }
     } else {
-      db.add_failed_pair(static_cast<int>(k), o.a, o.b, o.error);
+      o.sequence = index;
+      o.a = std::move(p.a);
+      o.b = std::move(p.b);
+      o.error = std::move(p.error);
     }
+    p = ResultsDb::StoredPair{};
     totals.add(std::move(o));
   }
-  totals.sort_by_sequence();
   figures.timings_seconds = {{"total", std::chrono::duration<double>(std::chrono::steady_clock::now() - merge_start).count()},
                              {"extraction", extraction},
                              {"features", features},

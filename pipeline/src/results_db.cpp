@@ -4,7 +4,9 @@
 #include <sqlite3.h>
 #include <unistd.h>
 
+#include <array>
 #include <cerrno>
+#include <chrono>
 #include <cstring>
 #include <filesystem>
 #include <map>
@@ -20,8 +22,17 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// Pairs per transaction while the run streams: bounds what waits uncommitted in the WAL.
+// A transaction ends after this many pairs or this long, whichever comes first: it bounds what
+// waits uncommitted in the WAL, and what a killed run loses of its database (a resumed run
+// continues from what was committed).
 constexpr int kPairsPerTransaction = 256;
+constexpr auto kTransactionSpan = std::chrono::milliseconds(500);
+// flush() commits unless the last commit is more recent than this: while the pairs stream faster
+// than they are written, commits stay this far apart.
+constexpr auto kFlushInterval = std::chrono::milliseconds(50);
+
+// The tables that hold one pair's rows, keyed by pair_id.
+constexpr std::array<const char*, 4> kPairTables = {"pairs", "matches", "pair_counts", "levels"};
 
 std::string level_columns() {
   std::string columns = "candidates INTEGER NOT NULL, ";
@@ -96,7 +107,16 @@ struct ResultsDb::State {
   std::map<std::string, sqlite3_stmt*> statements;  // by SQL text
   int pairs_in_transaction = 0;
   bool in_transaction = false;
+  std::chrono::steady_clock::time_point transaction_start;
+  std::chrono::steady_clock::time_point last_commit = std::chrono::steady_clock::now();
   std::set<std::string> models_with_features;  // whose features rows are written
+  std::vector<StoredPair> stored;               // reopen(): the pairs set aside
+  // Per model: its feature labels ("" = unlabelled) and junction count, as outcome() reads them.
+  struct ModelFeatures {
+    std::shared_ptr<const std::vector<std::string>> labels;
+    int junctions = 0;
+  };
+  std::map<std::string, ModelFeatures> features_read;
 
   ~State() {
     for (auto& [sql, statement] : statements) sqlite3_finalize(statement);
@@ -139,6 +159,14 @@ struct ResultsDb::State {
     if (!in_transaction) {
       exec("BEGIN");
       in_transaction = true;
+      transaction_start = std::chrono::steady_clock::now();
+    }
+  }
+  // After a pair: ends the transaction when it is full or old enough.
+  void pair_added() {
+    if (++pairs_in_transaction >= kPairsPerTransaction ||
+        std::chrono::steady_clock::now() - transaction_start >= kTransactionSpan) {
+      commit();
     }
   }
   void commit() {
@@ -146,6 +174,7 @@ struct ResultsDb::State {
       exec("COMMIT");
       in_transaction = false;
       pairs_in_transaction = 0;
+      last_commit = std::chrono::steady_clock::now();
     }
   }
 };
@@ -230,9 +259,11 @@ void insert_matches(ResultsDb::State& st, int pair_id, eval::Method method,
   }
 }
 
-// A pair side's features, once per model.
+// A pair side's features, once per model (replacing what a reopened database held of it).
 void insert_features(ResultsDb::State& st, const eval::PairSide& side) {
   if (!st.models_with_features.insert(side.id).second) return;
+  st.features_read.erase(side.id);
+  Row(st, st.statement("DELETE FROM features WHERE model_id = ?")).text(side.id).insert();
   for (std::size_t f = 0; f < side.features.size(); ++f) {
     Row(st, st.statement("INSERT INTO features VALUES " + placeholders(4)))
         .text(side.id)
@@ -240,6 +271,25 @@ void insert_features(ResultsDb::State& st, const eval::PairSide& side) {
         .text(feature_kind_name(side.features[f].kind))
         .text(side.features[f].label)
         .insert();
+  }
+}
+
+// VACUUM INTO carries counters of the source's history into the header: the file change counter
+// (offset 24) and the schema cookie (40), which count transactions and schema changes (a resumed
+// run's staging file has had more of both). They are set to 1, with the "version-valid-for"
+// number (92), which must equal the change counter for the header's page count to hold: the
+// header then depends on the content only. The file is closed; the next connection reads them.
+void canonical_header(const std::string& path) {
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CLOEXEC);
+  if (fd < 0) throw std::runtime_error(path + ": cannot open: " + std::strerror(errno));
+  const unsigned char one[4] = {0, 0, 0, 1};
+  bool ok = true;
+  for (const off_t offset : {24, 40, 92}) ok = ok && ::pwrite(fd, one, 4, offset) == 4;
+  const int error = errno;
+  ::close(fd);
+  if (!ok) {
+    if (is_disk_full_errno(error)) throw DiskFullError(path, std::strerror(error));
+    throw std::runtime_error(path + ": cannot write its header: " + std::strerror(error));
   }
 }
 
@@ -253,6 +303,88 @@ void fsync_file(const std::string& path) {
     if (is_disk_full_errno(error)) throw DiskFullError(path, std::strerror(error));
     throw std::runtime_error(path + ": fsync failed: " + std::strerror(error));
   }
+}
+
+
+// One text value of `sql` (its first row and column), or nullopt without a row.
+std::optional<std::string> single_text(ResultsDb::State& st, const std::string& sql) {
+  sqlite3_stmt* s = nullptr;
+  const int code = sqlite3_prepare_v2(st.db, sql.c_str(), -1, &s, nullptr);
+  if (code != SQLITE_OK) st.fail(code, "cannot read the database");
+  std::optional<std::string> out;
+  const int step = sqlite3_step(s);
+  if (step == SQLITE_ROW && sqlite3_column_text(s, 0) != nullptr) {
+    out = reinterpret_cast<const char*>(sqlite3_column_text(s, 0));
+  }
+  sqlite3_finalize(s);
+  if (step != SQLITE_ROW && step != SQLITE_DONE) st.fail(step, "cannot read the database");
+  return out;
+}
+
+// Checks that schema `name` ("main", or an attached one) of the open database is an intact
+// results database of this schema version, with this build's methods and verdicts; the error
+// names `file`.
+void check_results_db(ResultsDb::State& st, const std::string& name, const std::string& file) {
+  std::optional<std::string> integrity;
+  try {
+    integrity = single_text(st, "PRAGMA " + name + ".quick_check");
+  } catch (const std::runtime_error& e) {
+    throw std::runtime_error(file + ": not a readable results database (" + e.what() + ")");
+  }
+  if (integrity != "ok") {
+    throw std::runtime_error(file + ": damaged database (" + integrity.value_or("no answer") + ")");
+  }
+  std::optional<std::string> version;
+  try {
+    version = single_text(st, "SELECT value FROM " + name + ".run WHERE key = 'schema'");
+  } catch (const std::runtime_error&) {
+  }
+  if (version != std::to_string(kResultsDbSchema)) {
+    throw std::runtime_error(file + ": not a results database of schema " +
+                             std::to_string(kResultsDbSchema) +
+                             (version ? " (schema " + *version + ")" : ""));
+  }
+  std::string methods;
+  for (const eval::Method m : eval::kAllMethods) {
+    methods += std::to_string(method_id(m)) + "=" + eval::name(m) + ";";
+  }
+  const std::optional<std::string> stored = single_text(
+      st, "SELECT group_concat(method_id || '=' || name || ';', '') FROM (SELECT * FROM " + name +
+              ".methods ORDER BY method_id)");
+  if (stored != methods) {
+    throw std::runtime_error(file + ": its methods table is not this build's (" +
+                             stored.value_or("empty") + ")");
+  }
+}
+
+// The pairs of schema `name`, by pair_id in `order` ("ASC" or "DESC").
+std::vector<ResultsDb::StoredPair> read_pairs(ResultsDb::State& st, const std::string& name,
+                                              const std::string& order) {
+  const std::string sql = "SELECT pair_id, a, b, ok, fingerprint, error FROM " + name +
+                          ".pairs ORDER BY pair_id " + order;
+  sqlite3_stmt* s = nullptr;
+  int step = sqlite3_prepare_v2(st.db, sql.c_str(), -1, &s, nullptr);
+  auto text = [&](int column) {
+    const unsigned char* v = sqlite3_column_text(s, column);
+    return v != nullptr ? std::string(reinterpret_cast<const char*>(v)) : std::string();
+  };
+  std::vector<ResultsDb::StoredPair> pairs;
+  while (step == SQLITE_OK || step == SQLITE_ROW) {
+    if ((step = sqlite3_step(s)) != SQLITE_ROW) break;
+    pairs.push_back({sqlite3_column_int(s, 0), text(1), text(2), sqlite3_column_int(s, 3) != 0,
+                     text(4), text(5)});
+  }
+  sqlite3_finalize(s);
+  if (step != SQLITE_DONE) st.fail(step, "cannot read the pairs");
+  return pairs;
+}
+
+// Runs `sql` with one integer parameter per '?', in order.
+void exec_with(ResultsDb::State& st, const std::string& sql, const std::vector<long long>& values) {
+  sqlite3_stmt* s = st.statement(sql);
+  for (std::size_t k = 0; k < values.size(); ++k) sqlite3_bind_int64(s, static_cast<int>(k) + 1, values[k]);
+  const int code = sqlite3_step(s);
+  if (code != SQLITE_DONE) st.fail(code, "'" + sql + "' failed");
 }
 
 }  // namespace
@@ -297,6 +429,221 @@ ResultsDb ResultsDb::create(const std::string& staging_path) {
   return ResultsDb(std::move(state));
 }
 
+ResultsDb ResultsDb::reopen(const std::string& staging_path, const std::string& previous_final) {
+  std::error_code error;
+  if (!fs::exists(staging_path, error)) {
+    if (!fs::is_regular_file(previous_final, error)) return create(staging_path);
+    for (const std::string& f : staging_files(staging_path)) fs::remove(f, error);
+    fs::copy_file(previous_final, staging_path, error);
+    if (error) {
+      if (is_disk_full_errno(error.value())) throw DiskFullError(staging_path, error.message());
+      throw std::runtime_error(previous_final + ": cannot copy to " + staging_path + ": " + error.message());
+    }
+  }
+  auto state = std::make_unique<State>();
+  State& st = *state;
+  st.path = staging_path;
+  const int code = sqlite3_open_v2(staging_path.c_str(), &st.db, SQLITE_OPEN_READWRITE, nullptr);
+  if (code != SQLITE_OK) st.fail(code, "cannot open the results database");
+  check_results_db(st, "main", staging_path);
+  st.exec("PRAGMA journal_mode=WAL; PRAGMA synchronous=NORMAL;");
+  // What described the whole run is written again at its end.
+  const int collection = method_id(eval::Method::kCollectionConsistency);
+  st.exec("BEGIN;"
+          "DELETE FROM run WHERE key <> 'schema'; DELETE FROM models;"
+          "DELETE FROM method_figures; DELETE FROM class_figures;"
+          "DELETE FROM matches WHERE method_id = " + std::to_string(collection) + ";"
+          "DELETE FROM pair_counts WHERE method_id = " + std::to_string(collection) + ";");
+  // The pairs are set aside under ids -1, -2, ... (in id order), out of the way of the run's ids
+  // (0, 1, ...): first all moved below any id there may be, then numbered.
+  const std::string offset = std::to_string(1LL << 40);
+  for (const char* table : kPairTables) {
+    st.exec(std::string("UPDATE ") + table + " SET pair_id = pair_id - " + offset + ";");
+  }
+  st.exec("CREATE TEMP TABLE set_aside (old INTEGER PRIMARY KEY, new INTEGER NOT NULL);"
+          "INSERT INTO set_aside SELECT pair_id, -ROW_NUMBER() OVER (ORDER BY pair_id) FROM pairs;");
+  for (const char* table : kPairTables) {
+    st.exec(std::string("UPDATE ") + table +
+            " SET pair_id = (SELECT new FROM set_aside WHERE old = pair_id);");
+  }
+  st.exec("DROP TABLE set_aside; COMMIT;");
+  st.stored = read_pairs(st, "main", "DESC");
+  return ResultsDb(std::move(state));
+}
+
+const std::vector<ResultsDb::StoredPair>& ResultsDb::stored_pairs() const { return state_->stored; }
+
+void ResultsDb::keep_pair(int stored_id, int index) {
+  State& st = *state_;
+  if (stored_id >= 0) throw std::logic_error("keep_pair: " + std::to_string(stored_id) + " is not a stored pair");
+  st.begin();
+  for (const char* table : kPairTables) {
+    exec_with(st, std::string("UPDATE ") + table + " SET pair_id = ? WHERE pair_id = ?", {index, stored_id});
+  }
+  st.pair_added();
+}
+
+void ResultsDb::drop_pair(int stored_id) {
+  State& st = *state_;
+  if (stored_id >= 0) throw std::logic_error("drop_pair: " + std::to_string(stored_id) + " is not a stored pair");
+  st.begin();
+  for (const char* table : kPairTables) {
+    exec_with(st, std::string("DELETE FROM ") + table + " WHERE pair_id = ?", {stored_id});
+  }
+}
+
+std::vector<ResultsDb::StoredPair> ResultsDb::add_database(const std::string& path) {
+  State& st = *state_;
+  std::error_code error;
+  if (!fs::is_regular_file(path, error)) throw std::runtime_error(path + ": missing");
+  st.commit();  // ATTACH needs no open transaction
+  {
+    sqlite3_stmt* attach = nullptr;
+    int code = sqlite3_prepare_v2(st.db, "ATTACH ? AS source", -1, &attach, nullptr);
+    if (code == SQLITE_OK) {
+      sqlite3_bind_text(attach, 1, path.c_str(), static_cast<int>(path.size()), SQLITE_TRANSIENT);
+      code = sqlite3_step(attach);
+    }
+    sqlite3_finalize(attach);
+    if (code != SQLITE_DONE && code != SQLITE_OK) {
+      throw std::runtime_error(path + ": cannot open: " + sqlite3_errmsg(st.db));
+    }
+  }
+  std::vector<StoredPair> pairs;
+  try {
+    check_results_db(st, "source", path);
+    const std::optional<std::string> shared =
+        single_text(st, "SELECT pair_id FROM source.pairs WHERE pair_id IN (SELECT pair_id FROM main.pairs) LIMIT 1");
+    if (shared) throw std::runtime_error(path + ": pair " + *shared + " is in an earlier database too");
+    try {
+      pairs = read_pairs(st, "source", "ASC");
+    } catch (const std::runtime_error& e) {
+      throw std::runtime_error(path + ": " + e.what());
+    }
+    const int collection = method_id(eval::Method::kCollectionConsistency);
+    st.exec("BEGIN;"
+            "INSERT INTO main.pairs SELECT * FROM source.pairs;"
+            "INSERT INTO main.matches SELECT * FROM source.matches WHERE method_id <> " + std::to_string(collection) + ";"
+            "INSERT INTO main.pair_counts SELECT * FROM source.pair_counts WHERE method_id <> " + std::to_string(collection) + ";"
+            "INSERT INTO main.levels SELECT * FROM source.levels;"
+            "INSERT OR IGNORE INTO main.features SELECT * FROM source.features;"
+            "COMMIT;");
+  } catch (...) {
+    sqlite3_exec(st.db, "ROLLBACK", nullptr, nullptr, nullptr);
+    sqlite3_exec(st.db, "DETACH source", nullptr, nullptr, nullptr);
+    throw;
+  }
+  st.exec("DETACH source");
+  return pairs;
+}
+
+PairOutcome ResultsDb::outcome(int index, int sequence) {
+  State& st = *state_;
+  auto text = [](sqlite3_stmt* s, int column) {
+    const unsigned char* v = sqlite3_column_text(s, column);
+    return v != nullptr ? std::string(reinterpret_cast<const char*>(v)) : std::string();
+  };
+  PairOutcome out;
+  out.sequence = sequence;
+  sqlite3_stmt* pair = st.statement(
+      "SELECT a, b, class_a, class_b, scored, electors, truncated, search_step, fingerprint"
+      " FROM pairs WHERE pair_id = ? AND ok = 1");
+  sqlite3_bind_int(pair, 1, index);
+  if (sqlite3_step(pair) != SQLITE_ROW) {
+    throw std::runtime_error(st.path + ": holds no matched pair " + std::to_string(index));
+  }
+  out.a = text(pair, 0);
+  out.b = text(pair, 1);
+  out.scored_pair.a = out.a;
+  out.scored_pair.b = out.b;
+  out.scored_pair.class_a = text(pair, 2);
+  out.scored_pair.class_b = text(pair, 3);
+  out.scored = sqlite3_column_int(pair, 4) != 0;
+  out.electors = sqlite3_column_int64(pair, 5);
+  out.truncated = sqlite3_column_int(pair, 6) != 0;
+  out.search_step = sqlite3_column_int(pair, 7);
+  out.fingerprint = text(pair, 8);
+  sqlite3_reset(pair);
+
+  auto model = [&](const std::string& id) -> const State::ModelFeatures& {
+    auto it = st.features_read.find(id);
+    if (it != st.features_read.end()) return it->second;
+    sqlite3_stmt* s = st.statement("SELECT kind, label FROM features WHERE model_id = ? ORDER BY feature");
+    sqlite3_bind_text(s, 1, id.c_str(), static_cast<int>(id.size()), SQLITE_TRANSIENT);
+    std::vector<std::string> labels;
+    State::ModelFeatures features;
+    while (sqlite3_step(s) == SQLITE_ROW) {
+      features.junctions += text(s, 0) == feature_kind_name(FeatureKind::kJunction) ? 1 : 0;
+      labels.push_back(text(s, 1));
+    }
+    sqlite3_reset(s);
+    features.labels = std::make_shared<const std::vector<std::string>>(std::move(labels));
+    return st.features_read.emplace(id, std::move(features)).first->second;
+  };
+  const State::ModelFeatures& a = model(out.a);
+  const State::ModelFeatures& b = model(out.b);
+  out.answer.labels_a = a.labels;
+  out.answer.labels_b = b.labels;
+  out.answer.features_a = static_cast<int>(a.labels->size());
+  out.answer.features_b = static_cast<int>(b.labels->size());
+  out.answer.junctions_a = a.junctions;
+  out.answer.junctions_b = b.junctions;
+
+  sqlite3_stmt* counts = st.statement(
+      "SELECT method_id, correct, judged, returned, ground_truth FROM pair_counts WHERE pair_id = ?");
+  sqlite3_bind_int(counts, 1, index);
+  while (sqlite3_step(counts) == SQLITE_ROW) {
+    const int m = sqlite3_column_int(counts, 0);
+    if (m < 0 || m >= static_cast<int>(eval::kAllMethods.size())) continue;
+    eval::MatchCounts& c = out.scored_pair.by_method[eval::name(static_cast<eval::Method>(m))];
+    c.correct = sqlite3_column_int(counts, 1);
+    c.judged = sqlite3_column_int(counts, 2);
+    c.returned = sqlite3_column_int(counts, 3);
+    c.ground_truth = sqlite3_column_int(counts, 4);
+  }
+  sqlite3_reset(counts);
+
+  sqlite3_stmt* matches = st.statement(
+      "SELECT p, q, votes, confidence, verdict_id FROM matches WHERE pair_id = ? AND method_id = ?"
+      " ORDER BY rank");
+  sqlite3_bind_int(matches, 1, index);
+  sqlite3_bind_int(matches, 2, method_id(eval::Method::kElectorsVoting));
+  std::vector<eval::RatedVerdict>* rated =
+      out.scored ? &out.scored_pair.rated[eval::name(eval::Method::kElectorsVoting)] : nullptr;
+  while (sqlite3_step(matches) == SQLITE_ROW) {
+    out.answer.pairs.push_back({sqlite3_column_int(matches, 0), sqlite3_column_int(matches, 1),
+                                sqlite3_column_int64(matches, 2)});
+    if (rated != nullptr) {
+      rated->push_back({sqlite3_column_double(matches, 3),
+                        static_cast<eval::Verdict>(sqlite3_column_int(matches, 4))});
+    }
+  }
+  sqlite3_reset(matches);
+
+  sqlite3_stmt* levels = st.statement("SELECT * FROM levels WHERE pair_id = ? ORDER BY level");
+  sqlite3_bind_int(levels, 1, index);
+  while (sqlite3_step(levels) == SQLITE_ROW) {
+    LevelStatistics l;
+    int column = 1;
+    l.level = sqlite3_column_int(levels, column++);
+    l.candidates = sqlite3_column_int64(levels, column++);
+    for (std::int64_t& r : l.rejected) r = sqlite3_column_int64(levels, column++);
+    l.t4_degenerate = sqlite3_column_int64(levels, column++);
+    l.tree_nodes = sqlite3_column_int64(levels, column++);
+    l.pairs_in_sets = sqlite3_column_int64(levels, column++);
+    l.correct_pairs = sqlite3_column_int64(levels, column++);
+    out.levels.push_back(l);
+  }
+  sqlite3_reset(levels);
+  out.ok = true;
+  return out;
+}
+
+void ResultsDb::flush() {
+  State& st = *state_;
+  if (st.in_transaction && std::chrono::steady_clock::now() - st.last_commit >= kFlushInterval) st.commit();
+}
+
 void ResultsDb::add_pair(int index, const eval::PairFile& file) {
   State& st = *state_;
   st.begin();
@@ -335,7 +682,7 @@ void ResultsDb::add_pair(int index, const eval::PairFile& file) {
     row.integer(l.t4_degenerate).integer(l.tree_nodes).integer(l.pairs_in_sets).integer(l.correct_pairs);
     row.insert();
   }
-  if (++st.pairs_in_transaction >= kPairsPerTransaction) st.commit();
+  st.pair_added();
 }
 
 void ResultsDb::add_failed_pair(int index, const std::string& a, const std::string& b,
@@ -346,7 +693,7 @@ void ResultsDb::add_failed_pair(int index, const std::string& a, const std::stri
   row.integer(index).text(a).text(b).integer(0).text(error);
   for (int k = 0; k < 15; ++k) row.null();
   row.insert();
-  if (++st.pairs_in_transaction >= kPairsPerTransaction) st.commit();
+  st.pair_added();
 }
 
 void ResultsDb::add_models(const std::vector<eval::ModelRecord>& records) {
@@ -382,7 +729,7 @@ void ResultsDb::add_collection_entry(const eval::CollectionEntry& e) {
   const eval::Method method = eval::Method::kCollectionConsistency;
   insert_matches(st, pair_id, method, e.pairs, &eval::CollectionMatch::support);
   if (e.counts) insert_counts(st, pair_id, method, *e.counts);
-  if (++st.pairs_in_transaction >= kPairsPerTransaction) st.commit();
+  st.pair_added();
 }
 
 void ResultsDb::add_summary(const eval::Summary& s) {
@@ -427,6 +774,11 @@ void ResultsDb::add_summary(const eval::Summary& s) {
 
 void ResultsDb::finish(const std::string& final_path) {
   State& st = *state_;
+  // The stored pairs no one kept, and the features of models left in no matched pair.
+  st.begin();
+  for (const char* table : kPairTables) st.exec(std::string("DELETE FROM ") + table + " WHERE pair_id < 0;");
+  st.exec("DELETE FROM features WHERE model_id NOT IN"
+          " (SELECT a FROM pairs WHERE ok = 1 UNION SELECT b FROM pairs WHERE ok = 1);");
   st.commit();
   for (auto& [sql, statement] : st.statements) sqlite3_reset(statement);  // none in progress
   const std::string temporary = final_path + ".vacuum";
@@ -443,6 +795,7 @@ void ResultsDb::finish(const std::string& final_path) {
   }
   const std::string staging = st.path;
   state_.reset();  // closes the staging database
+  canonical_header(temporary);
   fsync_file(temporary);
   fs::rename(temporary, final_path, error);
   if (error) throw std::runtime_error(final_path + ": cannot move the results database into place: " + error.message());

@@ -6,10 +6,11 @@ if(NOT EVBATCH_BUILD_PIPELINE)
 endif()
 
 find_package(nlohmann_json 3.2 REQUIRED)
+find_package(SQLite3 REQUIRED)  # the tests read results.sqlite back
 
 evbatch_add_test(e2e_test
   SOURCES e2e_support.cpp cli_test.cpp skeleton_test.cpp run_test.cpp shard_test.cpp hostile_test.cpp
-  LIBS nlohmann_json::nlohmann_json
+  LIBS nlohmann_json::nlohmann_json SQLite::SQLite3
   LABEL e2e)
 target_compile_definitions(e2e_test PRIVATE EVBATCH_BINARY="$<TARGET_FILE:evbatch>")
 # The tests run the binary: build it with them.

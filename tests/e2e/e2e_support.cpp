@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <gtest/gtest.h>
 #include <signal.h>
+#include <sqlite3.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -23,6 +24,31 @@
 namespace evbatch::e2e {
 
 std::string evbatch_binary() { return EVBATCH_BINARY; }
+
+std::vector<std::string> query_db(const fs::path& path, const std::string& sql) {
+  std::vector<std::string> rows;
+  sqlite3* db = nullptr;
+  if (sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READWRITE, nullptr) != SQLITE_OK) {
+    ADD_FAILURE() << path << ": " << (db != nullptr ? sqlite3_errmsg(db) : "cannot open");
+    sqlite3_close(db);
+    return rows;
+  }
+  sqlite3_busy_timeout(db, 5000);
+  sqlite3_stmt* s = nullptr;
+  if (sqlite3_prepare_v2(db, sql.c_str(), -1, &s, nullptr) != SQLITE_OK) {
+    ADD_FAILURE() << path << ": " << sql << ": " << sqlite3_errmsg(db);
+  } else {
+    int code;
+    while ((code = sqlite3_step(s)) == SQLITE_ROW) {
+      const unsigned char* v = sqlite3_column_text(s, 0);
+      rows.emplace_back(v != nullptr ? reinterpret_cast<const char*>(v) : "");
+    }
+    if (code != SQLITE_DONE) ADD_FAILURE() << path << ": " << sql << ": " << sqlite3_errmsg(db);
+  }
+  sqlite3_finalize(s);
+  sqlite3_close(db);
+  return rows;
+}
 
 namespace {
 

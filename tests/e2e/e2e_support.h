@@ -70,6 +70,11 @@ class TempDir {
 void write_bytes(const fs::path& path, const std::string& bytes);
 [[nodiscard]] nlohmann::json read_json(const fs::path& path);
 
+// The first column of every row `sql` gives on the SQLite database at `path` (NULL as ""); the
+// database may be in use by a running evbatch (WAL mode lets it be read meanwhile). An error
+// (no such file, table or column) fails the test and gives no rows.
+[[nodiscard]] std::vector<std::string> query_db(const fs::path& path, const std::string& sql);
+
 // Every regular file under `root`: relative path -> bytes.
 [[nodiscard]] std::map<std::string, std::string> tree_contents(const fs::path& root);
 

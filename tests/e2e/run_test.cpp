@@ -197,7 +197,7 @@ TEST(E2eRun, SmallZooRunAndCachedRerun) {
 
 // Above outputs.pair_files_max_models the run writes no pair files, no collection.json, no
 // tables/pairs.csv and no pair pages, and the same results.sqlite and other tables; --resume then
-// recomputes the pairs.
+// takes every pair from results.sqlite.
 TEST(E2eRun, WithoutPairFilesTheDatabaseAndTablesAreTheSame) {
   REQUIRE_ZOO(meshes);
   TempDir dir("no-pair-files");
@@ -227,8 +227,32 @@ TEST(E2eRun, WithoutPairFilesTheDatabaseAndTablesAreTheSame) {
   std::vector<std::string> resume = run_args(without, dir / "b", cache, 1);
   resume.push_back("--resume");
   const json resumed = run_ok(resume, dir / "logs", dir / "b");
-  EXPECT_EQ(resumed.value("pairs_resumed", -1), 0);  // nothing to resume from
+  EXPECT_EQ(resumed.value("pairs_resumed", -1), 3);
   EXPECT_EQ(read_bytes(dir / "a" / "results.sqlite"), read_bytes(dir / "b" / "results.sqlite"));
+  // A model added second: the three pairs are reused under their new pair ids, the new model's
+  // three are matched, and the outputs are those of a fresh run of the four models.
+  json models = config.at("models");
+  json again = models.at(0);
+  again["id"] = "cow_again";
+  models.insert(models.begin() + 1, again);
+  config["models"] = models;
+  write_bytes(without, config.dump(1));
+  const json grown = run_ok(resume, dir / "logs", dir / "b");
+  EXPECT_EQ(grown.value("pairs_resumed", -1), 3);
+  (void)run_ok(run_args(without, dir / "c", cache, 2), dir / "logs", dir / "c");
+  for (const std::string& name : same) {
+    EXPECT_EQ(read_bytes(dir / "c" / name), read_bytes(dir / "b" / name)) << name;
+  }
+  // Other options: every pair's inputs changed, so none is reused, and the database holds only
+  // the new pairs.
+  config["eval"] = {{"tau", 0.2}};
+  write_bytes(without, config.dump(1));
+  const json changed = run_ok(resume, dir / "logs", dir / "b");
+  EXPECT_EQ(changed.value("pairs_resumed", -1), 0);
+  EXPECT_EQ(query_db(dir / "b" / "results.sqlite", "SELECT COUNT(*) FROM pairs"),
+            std::vector<std::string>{"6"});
+  EXPECT_EQ(query_db(dir / "b" / "results.sqlite", "SELECT COUNT(*) FROM pairs WHERE pair_id < 0"),
+            std::vector<std::string>{"0"});
 }
 
 // Skeletons do not depend on the executable (MCF's order is heap-independent), so the cache key
@@ -400,6 +424,69 @@ TEST(E2eRun, KillAndResumeGivesTheUninterruptedOutputs) {
                             "returned", "ground_truth", "pairs", "methods", "classes"}) {
       EXPECT_EQ(resumed.at(key), expected.at(key)) << key;
     }
+  }
+}
+
+// Without pair files a killed run's pairs are in its staging database (committed at least every
+// half second): --resume continues it, reuses exactly the committed pairs, and writes the bytes of
+// an uninterrupted run.
+TEST(E2eRun, KillAndResumeWithoutPairFilesContinuesTheDatabase) {
+  const std::optional<fs::path> smal = smal_dir();
+  if (!smal)
+    GTEST_SKIP() << "SMAL_r data absent under " << EVBATCH_SHARED_DIR << "/datasets/smal_r";
+  json models = json::array();
+  for (const auto& [id, model_class] : std::vector<std::pair<std::string, std::string>>{
+           {"cougar", "feline"}, {"cow_alph", "cow"}, {"dog2", "canine"}, {"lion3", "feline"},
+           {"muybridge_101_03", "canine"}}) {
+    const fs::path mesh = *smal / "meshes" / (id + ".off");
+    const fs::path landmarks = *smal / "landmarks" / (id + ".landmarks.json");
+    if (!fs::is_regular_file(mesh) || !fs::is_regular_file(landmarks)) {
+      GTEST_SKIP() << "SMAL_r model " << id << " absent";
+    }
+    models.push_back(model_entry(id, mesh, landmarks, model_class));
+  }
+  TempDir dir("resume-db");
+  const fs::path config = write_run_config(dir.path(), models, "resume-db-e2e");
+  json without = read_json(config);
+  without["outputs"] = {{"pair_files_max_models", 2}};
+  write_bytes(config, without.dump(1));
+  const fs::path reference = dir / "reference";
+  const json expected = run_ok(run_args(config, reference, dir / "cache-ref", 1), dir / "logs", reference);
+  ASSERT_FALSE(expected.empty());
+
+  const fs::path out = dir / "out", cache = dir / "cache";
+  const fs::path staging = out / "results.sqlite.staged";
+  int pairs_at_kill = 0;
+  {
+    RunningEvbatch run(run_args(config, out, cache, 1), dir / "logs");
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::minutes(3);
+    bool triggered = false;
+    while (!run.exited() && std::chrono::steady_clock::now() < deadline) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      if (fs::exists(staging) &&
+          (triggered = query_db(staging, "SELECT COUNT(*) FROM pairs") != std::vector<std::string>{"0"})) {
+        break;
+      }
+    }
+    ASSERT_TRUE(triggered) << "no pair reached the database before the run ended";
+    run.kill_group();
+    const ProcessResult killed = run.wait();
+    ASSERT_EQ(killed.signal, SIGKILL) << "the run ended before it could be killed; stderr:\n" << killed.err;
+    pairs_at_kill = std::stoi(query_db(staging, "SELECT COUNT(*) FROM pairs").at(0));
+  }
+  EXPECT_FALSE(fs::exists(out / "summary.json"));
+  // All ten when the models were all ready before the first pair (then the kill came while the
+  // outputs were written); the test with a model added above covers a mix deterministically.
+  ASSERT_GT(pairs_at_kill, 0);
+  std::vector<std::string> args = run_args(config, out, cache, 2);
+  args.push_back("--resume");
+  const json resumed = run_ok(args, dir / "logs", out);
+  ASSERT_FALSE(resumed.empty());
+  EXPECT_EQ(resumed.at("pairs_resumed").get<int>(), pairs_at_kill);
+  EXPECT_TRUE(same_outputs(reference, out));
+  EXPECT_EQ(summary_figures(resumed), summary_figures(expected));
+  for (const std::string& f : {"results.sqlite.staged", "results.sqlite.staged-wal"}) {
+    EXPECT_FALSE(fs::exists(out / f)) << f;
   }
 }
 

@@ -84,12 +84,12 @@ TEST(E2eShard, ThreeShardsAndMergeWriteTheSingleRunBytes) {
     const json manifest = read_json(dir / "sharded" / "shards" / (std::to_string(k) + "-of-3") / "shard.json");
     EXPECT_EQ(manifest.at("shard").get<int>(), k);
     EXPECT_EQ(manifest.at("shards").get<int>(), 3);
+    // The shard's pairs are in its database, for the merge.
+    const fs::path db = dir / "sharded" / "shards" / (std::to_string(k) + "-of-3") / "results.sqlite";
     std::set<std::string> needed;
-    for (const json& p : manifest.at("pairs")) {
-      pair_indices.insert(p.at("index").get<int>());
-      needed.insert(p.at("a").get<std::string>());
-      needed.insert(p.at("b").get<std::string>());
-    }
+    for (const std::string& id : query_db(db, "SELECT pair_id FROM pairs")) pair_indices.insert(std::stoi(id));
+    for (const std::string& id : query_db(db, "SELECT a FROM pairs UNION SELECT b FROM pairs")) needed.insert(id);
+    EXPECT_EQ(manifest.at("pairs").get<int>(), static_cast<int>(query_db(db, "SELECT pair_id FROM pairs").size()));
     std::set<std::string> models;
     for (const json& m : manifest.at("models")) models.insert(m.at("id").get<std::string>());
     for (const std::string& id : models) prepared.insert(id);
@@ -114,6 +114,40 @@ TEST(E2eShard, ThreeShardsAndMergeWriteTheSingleRunBytes) {
   // Merging again (idempotent) gives the same bytes.
   expect_ok(run_evbatch(merge_args(config, dir / "sharded"), logs), "second merge");
   expect_merge_equals_single(dir / "single", dir / "sharded");
+}
+
+// Above outputs.pair_files_max_models the shards write no pair files: the merge takes every pair
+// from the shards' databases and writes what the single run without pair files writes. A damaged
+// shard database is an error naming the shard and the file.
+TEST(E2eShard, WithoutPairFilesTheMergeReadsTheShardDatabases) {
+  REQUIRE_ZOO(meshes);
+  TempDir dir("shard-db");
+  const fs::path config = write_config(dir, meshes);
+  json without = read_json(config);
+  without["outputs"] = {{"pair_files_max_models", 2}};  // the run has five models
+  write_bytes(config, without.dump(2) + "\n");
+  const fs::path logs = dir / "logs";
+  expect_ok(run_evbatch(args(config, dir / "single", dir / "cache"), logs), "single run");
+  for (int k = 1; k <= 2; ++k) {
+    const std::string shard = std::to_string(k) + "/2";
+    expect_ok(run_evbatch(args(config, dir / "sharded", dir / "cache", shard), logs), shard);
+    EXPECT_FALSE(fs::exists(dir / "sharded" / "shards" / (std::to_string(k) + "-of-2") / "pairs"));
+  }
+  expect_ok(run_evbatch(merge_args(config, dir / "sharded"), logs), "merge");
+  expect_merge_equals_single(dir / "single", dir / "sharded");
+  EXPECT_FALSE(fs::exists(dir / "sharded" / "pairs"));
+  EXPECT_EQ(query_db(dir / "sharded" / "results.sqlite", "SELECT COUNT(*) FROM pairs"),
+            std::vector<std::string>{"6"});
+
+  const fs::path damaged = dir / "sharded" / "shards" / "2-of-2" / "results.sqlite";
+  std::string bytes = read_bytes(damaged);
+  ASSERT_GT(bytes.size(), 8192u);
+  bytes.replace(4096, 4096, std::string(4096, '\x5a'));
+  write_bytes(damaged, bytes);
+  const ProcessResult r = run_evbatch(merge_args(config, dir / "sharded"), logs);
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.err.find("shard 2/2"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find(damaged.string()), std::string::npos) << r.err;
 }
 
 TEST(E2eShard, MissingOrIncompleteShardIsANamedError) {

@@ -4,6 +4,7 @@
 #include <sqlite3.h>
 
 #include <filesystem>
+#include <map>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -57,18 +58,25 @@ std::string query(const fs::path& path, const std::string& sql) {
   return out;
 }
 
-// Writes a database of three pairs (one failed), in the order given by `order`.
-void write_db(const fs::path& dir, const std::vector<int>& order) {
-  fs::create_directories(dir);
-  ResultsDb db = ResultsDb::create((dir / "results.sqlite.staged").string());
-  const std::vector<eval::PairFile> files = {pair_file("a", "b", 0), pair_file("a", "c", 1)};
+const std::vector<eval::PairFile>& test_files() {
+  static const std::vector<eval::PairFile> files = {pair_file("a", "b", 0), pair_file("a", "c", 1)};
+  return files;
+}
+
+// Adds pairs of the test run (0 and 1 matched, 2 failed), in the order given by `order`.
+void add_pairs(ResultsDb& db, const std::vector<int>& order) {
   for (const int k : order) {
     if (k < 2) {
-      db.add_pair(k, files[k]);
+      db.add_pair(k, test_files()[k]);
     } else {
       db.add_failed_pair(k, "b", "c", "model c failed");
     }
   }
+}
+
+// Adds what ends the test run (models, the collection stage's answer, the figures) and finishes
+// the database into dir/results.sqlite.
+void finish_run(ResultsDb& db, const fs::path& dir) {
   eval::ModelRecord ok;
   ok.id = "a";
   ok.model_class = "cat";
@@ -94,6 +102,14 @@ void write_db(const fs::path& dir, const std::vector<int>& order) {
   summary.classes["cat|dog"]["electors_voting"] = {{4, 4, 4, 4}, 2};
   db.add_summary(summary);
   db.finish((dir / "results.sqlite").string());
+}
+
+// Writes a database of three pairs (one failed), in the order given by `order`.
+void write_db(const fs::path& dir, const std::vector<int>& order) {
+  fs::create_directories(dir);
+  ResultsDb db = ResultsDb::create((dir / "results.sqlite.staged").string());
+  add_pairs(db, order);
+  finish_run(db, dir);
 }
 
 TEST(ResultsDb, HoldsThePairsMatchesLevelsModelsAndFigures) {
@@ -139,6 +155,157 @@ TEST(ResultsDb, TheSameContentGivesTheSameBytesInAnyOrder) {
   const std::string forward = read_bytes(dir / "forward" / "results.sqlite");
   EXPECT_FALSE(forward.empty());
   EXPECT_EQ(forward, read_bytes(dir / "backward" / "results.sqlite"));
+  fs::remove_all(dir);
+}
+
+// What the database gives back of a pair is what its pair file gives.
+TEST(ResultsDb, AnOutcomeReadBackIsThePairFilesOutcome) {
+  const fs::path dir = testing::fresh_test_dir("evbatch-results-db-outcome");
+  ResultsDb db = ResultsDb::create((dir / "results.sqlite.staged").string());
+  add_pairs(db, {0, 1, 2});
+  for (int k = 0; k < 2; ++k) {
+    const PairOutcome expected = pair_outcome(7, test_files()[k]);
+    const PairOutcome read = db.outcome(k, 7);
+    EXPECT_EQ(read.sequence, 7);
+    EXPECT_TRUE(read.ok);
+    EXPECT_EQ(read.a, expected.a);
+    EXPECT_EQ(read.b, expected.b);
+    EXPECT_EQ(read.fingerprint, expected.fingerprint);
+    EXPECT_EQ(read.scored, expected.scored);
+    EXPECT_EQ(read.electors, expected.electors);
+    EXPECT_EQ(read.truncated, expected.truncated);
+    EXPECT_EQ(read.search_step, expected.search_step);
+    EXPECT_EQ(read.scored_pair.class_a, expected.scored_pair.class_a);
+    EXPECT_EQ(read.scored_pair.class_b, expected.scored_pair.class_b);
+    ASSERT_EQ(read.scored_pair.by_method.size(), expected.scored_pair.by_method.size());
+    for (const auto& [method, counts] : expected.scored_pair.by_method) {
+      const eval::MatchCounts& c = read.scored_pair.by_method.at(method);
+      EXPECT_EQ(std::vector<long>({c.correct, c.judged, c.returned, c.ground_truth}),
+                std::vector<long>({counts.correct, counts.judged, counts.returned, counts.ground_truth}))
+          << method;
+    }
+    ASSERT_EQ(read.scored_pair.rated.size(), expected.scored_pair.rated.size());
+    for (const auto& [method, rated] : expected.scored_pair.rated) {
+      const std::vector<eval::RatedVerdict>& r = read.scored_pair.rated.at(method);
+      ASSERT_EQ(r.size(), rated.size());
+      for (std::size_t i = 0; i < r.size(); ++i) {
+        EXPECT_EQ(r[i].confidence, rated[i].confidence);
+        EXPECT_EQ(r[i].verdict, rated[i].verdict);
+      }
+    }
+    ASSERT_EQ(read.answer.pairs.size(), expected.answer.pairs.size());
+    for (std::size_t i = 0; i < read.answer.pairs.size(); ++i) {
+      EXPECT_EQ(read.answer.pairs[i].p, expected.answer.pairs[i].p);
+      EXPECT_EQ(read.answer.pairs[i].q, expected.answer.pairs[i].q);
+      EXPECT_EQ(read.answer.pairs[i].votes, expected.answer.pairs[i].votes);
+    }
+    EXPECT_EQ(read.answer.features_a, expected.answer.features_a);
+    EXPECT_EQ(read.answer.features_b, expected.answer.features_b);
+    EXPECT_EQ(read.answer.junctions_a, expected.answer.junctions_a);
+    EXPECT_EQ(read.answer.junctions_b, expected.answer.junctions_b);
+    EXPECT_EQ(*read.answer.labels_a, *expected.answer.labels_a);
+    EXPECT_EQ(*read.answer.labels_b, *expected.answer.labels_b);
+    ASSERT_EQ(read.levels.size(), expected.levels.size());
+    for (std::size_t i = 0; i < read.levels.size(); ++i) {
+      EXPECT_EQ(read.levels[i].level, expected.levels[i].level);
+      EXPECT_EQ(read.levels[i].candidates, expected.levels[i].candidates);
+      EXPECT_EQ(read.levels[i].rejected, expected.levels[i].rejected);
+      EXPECT_EQ(read.levels[i].tree_nodes, expected.levels[i].tree_nodes);
+    }
+  }
+  EXPECT_THROW((void)db.outcome(2, 0), std::runtime_error);  // the failed pair has no outcome
+  db.finish((dir / "results.sqlite").string());
+  fs::remove_all(dir);
+}
+
+// A reopened database sets its pairs aside; those kept (under new ids) and those added again give
+// the bytes of a database written in one go, and what is neither kept nor added is gone.
+TEST(ResultsDb, AReopenedDatabaseKeepsWhatIsKept) {
+  const fs::path dir = testing::fresh_test_dir("evbatch-results-db-reopen");
+  write_db(dir / "once", {0, 1, 2});
+  // The finished run of three pairs; pair a__c is reused, a__b matched again, b__c dropped.
+  fs::create_directories(dir / "again");
+  fs::copy_file(dir / "once" / "results.sqlite", dir / "again" / "results.sqlite");
+  ResultsDb db = ResultsDb::reopen((dir / "again" / "results.sqlite.staged").string(),
+                                   (dir / "again" / "results.sqlite").string());
+  ASSERT_EQ(db.stored_pairs().size(), 3u);
+  std::map<std::string, int> stored;
+  for (const ResultsDb::StoredPair& p : db.stored_pairs()) {
+    EXPECT_LT(p.id, 0);
+    stored[p.a + "__" + p.b] = p.id;
+  }
+  EXPECT_EQ(db.stored_pairs()[0].fingerprint, test_files()[0].fingerprint);
+  EXPECT_FALSE(db.stored_pairs()[2].ok);
+  EXPECT_EQ(db.stored_pairs()[2].error, "model c failed");
+  db.keep_pair(stored.at("a__c"), 1);
+  EXPECT_EQ(db.outcome(1, 0).b, "c");
+  db.drop_pair(stored.at("a__b"));
+  db.add_pair(0, test_files()[0]);
+  db.drop_pair(stored.at("b__c"));
+  db.add_failed_pair(2, "b", "c", "model c failed");
+  finish_run(db, dir / "again");
+  EXPECT_EQ(read_bytes(dir / "once" / "results.sqlite"), read_bytes(dir / "again" / "results.sqlite"));
+
+  // Reopened with nothing kept: the finished database holds no pair and no feature.
+  ResultsDb none = ResultsDb::reopen((dir / "again" / "results.sqlite.staged").string(),
+                                     (dir / "again" / "results.sqlite").string());
+  none.finish((dir / "again" / "results.sqlite").string());
+  EXPECT_EQ(query(dir / "again" / "results.sqlite", "SELECT COUNT(*) FROM pairs"), "0");
+  EXPECT_EQ(query(dir / "again" / "results.sqlite", "SELECT COUNT(*) FROM features"), "0");
+  EXPECT_EQ(query(dir / "again" / "results.sqlite", "SELECT COUNT(*) FROM models"), "0");
+  fs::remove_all(dir);
+}
+
+TEST(ResultsDb, ReopeningWhatIsNotAResultsDatabaseIsANamedError) {
+  const fs::path dir = testing::fresh_test_dir("evbatch-results-db-garbage");
+  const fs::path staged = dir / "results.sqlite.staged";
+  fs::create_directories(dir);
+  std::ofstream(staged) << "not a database, only some text that is long enough to be read";
+  ASSERT_TRUE(fs::is_regular_file(staged));
+  try {
+    (void)ResultsDb::reopen(staged.string(), (dir / "results.sqlite").string());
+    FAIL() << "expected an error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find(staged.string()), std::string::npos) << e.what();
+  }
+  fs::remove_all(dir);
+}
+
+// Shard databases copied into one give the bytes of the database written in one go; a shard
+// copied twice, or a file that is no results database, is an error naming it.
+TEST(ResultsDb, ShardDatabasesAddUpToTheRunsDatabase) {
+  const fs::path dir = testing::fresh_test_dir("evbatch-results-db-shards");
+  write_db(dir / "once", {0, 1, 2});
+  const std::vector<std::vector<int>> shards = {{1}, {0, 2}};
+  for (std::size_t k = 0; k < shards.size(); ++k) {
+    const fs::path shard = dir / ("shard" + std::to_string(k));
+    fs::create_directories(shard);
+    ResultsDb db = ResultsDb::create((shard / "results.sqlite.staged").string());
+    add_pairs(db, shards[k]);
+    db.finish((shard / "results.sqlite").string());
+  }
+  fs::create_directories(dir / "merged");
+  ResultsDb merged = ResultsDb::create((dir / "merged" / "results.sqlite.staged").string());
+  const std::vector<ResultsDb::StoredPair> first = merged.add_database((dir / "shard0" / "results.sqlite").string());
+  ASSERT_EQ(first.size(), 1u);
+  EXPECT_EQ(first[0].id, 1);
+  const std::vector<ResultsDb::StoredPair> second = merged.add_database((dir / "shard1" / "results.sqlite").string());
+  ASSERT_EQ(second.size(), 2u);
+  EXPECT_EQ(second[0].id, 0);
+  EXPECT_EQ(second[1].id, 2);
+  EXPECT_FALSE(second[1].ok);
+  for (const fs::path& bad : {dir / "shard0" / "results.sqlite", dir / "shard0" / "absent.sqlite",
+                              dir / "once" / "results.sqlite.vacuum"}) {
+    if (bad.filename() == "results.sqlite.vacuum") std::ofstream(bad) << std::string(5000, 'x');
+    try {
+      (void)merged.add_database(bad.string());
+      ADD_FAILURE() << "expected an error for " << bad;
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find(bad.string()), std::string::npos) << e.what();
+    }
+  }
+  finish_run(merged, dir / "merged");
+  EXPECT_EQ(read_bytes(dir / "once" / "results.sqlite"), read_bytes(dir / "merged" / "results.sqlite"));
   fs::remove_all(dir);
 }
 

@@ -43,6 +43,10 @@ struct MergeOptions {
   bool quiet = false;   // no progress, only errors
 };
 
+// shard.json's version: a shard's manifest (its models and timings; its pairs are in its
+// results.sqlite).
+inline constexpr int kShardManifestVersion = 2;
+
 struct RunReport {
   int exit_code = 0;      // 0 completed (failed models are listed), 3 nothing could run
   int models = 0;
