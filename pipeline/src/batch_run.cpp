@@ -260,12 +260,15 @@ PairExecution execute_pairs(const RunConfig& config, const RunOptions& options,
     pairs_of[all_pairs[pair_indices[s]].second].push_back(s);
   }
   auto pair_at = [&](int s) { return all_pairs[pair_indices[s]]; };
-  // The database's stored pairs by model ids (read-only while the graph runs).
-  std::map<std::pair<std::string, std::string>, const ResultsDb::StoredPair*> stored;
-  for (const ResultsDb::StoredPair& p : db.stored_pairs()) stored.emplace(std::make_pair(p.a, p.b), &p);
-  auto stored_of = [&](const std::string& a, const std::string& b) -> const ResultsDb::StoredPair* {
+  // The database's stored pairs (positions in stored_pairs()) by model ids; read-only while the
+  // graph runs.
+  std::map<std::pair<std::string, std::string>, int> stored;
+  for (int k = 0; k < static_cast<int>(db.stored_pairs().size()); ++k) {
+    stored.emplace(std::make_pair(db.stored_pairs()[k].a, db.stored_pairs()[k].b), k);
+  }
+  auto stored_of = [&](const std::string& a, const std::string& b) {
     const auto it = stored.find({a, b});
-    return it == stored.end() ? nullptr : it->second;
+    return it == stored.end() ? -1 : it->second;
   };
   std::vector<char> model_done(config.models.size(), 0);
   int models_done = 0, pairs_done = 0;
@@ -319,16 +322,19 @@ PairExecution execute_pairs(const RunConfig& config, const RunOptions& options,
     const PreparedModel& b = run.models[pair_at(s).second];
     const std::string path = (out_dir / "pairs" / pair_file_name(a.spec.id, b.spec.id)).string();
     PairOutcome outcome;
-    const ResultsDb::StoredPair* kept = nullptr;
+    int kept = -1;
     if (options.resume && a.ok && b.ok && !pair_files) {
       kept = stored_of(a.spec.id, b.spec.id);
-      if (kept != nullptr && (!kept->ok || kept->fingerprint != pair_fingerprint(a, b, config))) kept = nullptr;
+      if (kept >= 0) {
+        const ResultsDb::StoredPair& p = db.stored_pairs()[kept];
+        if (!p.ok || p.fingerprint != pair_fingerprint(a, b, config)) kept = -1;
+      }
     }
-    if (kept != nullptr) {
+    if (kept >= 0) {
       // Its results are read from the database by the store.
       outcome.sequence = s;
       outcome.ok = true;
-      outcome.stored_id = kept->id;
+      outcome.stored = kept;
       outcome.match_seconds = -1.0;  // marks a resumed pair
     } else if (options.resume && a.ok && b.ok && pair_files &&
                load_pair_outcome(path, pair_fingerprint(a, b, config), s, outcome)) {
@@ -346,13 +352,13 @@ PairExecution execute_pairs(const RunConfig& config, const RunOptions& options,
   // the totals and the pairs being matched.
   tbb::flow::function_node<PairOutcome, tbb::flow::continue_msg> store(graph, serial, [&](PairOutcome o) {
     const int index = pair_indices[o.sequence];
-    if (o.stored_id < 0) {
-      db.keep_pair(o.stored_id, index);
+    if (o.stored >= 0) {
+      db.keep_pair(o.stored, index);
       const int sequence = o.sequence;
       o = db.outcome(index, sequence);
       o.match_seconds = -1.0;
     } else {
-      if (const ResultsDb::StoredPair* old = stored_of(o.a, o.b)) db.drop_pair(old->id);
+      if (const int old = stored_of(o.a, o.b); old >= 0) db.drop_pair(old);
       if (o.ok) {
         db.add_pair(index, *o.file);
       } else {

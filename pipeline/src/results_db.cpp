@@ -14,6 +14,7 @@
 #include <optional>
 #include <stdexcept>
 #include <type_traits>
+#include <unordered_map>
 
 #include "evbatch/pipeline/file_util.h"
 
@@ -110,7 +111,11 @@ struct ResultsDb::State {
   std::chrono::steady_clock::time_point transaction_start;
   std::chrono::steady_clock::time_point last_commit = std::chrono::steady_clock::now();
   std::set<std::string> models_with_features;  // whose features rows are written
-  std::vector<StoredPair> stored;               // reopen(): the pairs set aside
+  // reopen(): the pairs the database held, each at its id there until it is kept or dropped.
+  std::vector<StoredPair> stored;
+  std::vector<long long> stored_at;           // by position in `stored`: its rows' pair_id now
+  std::unordered_map<long long, int> pending;  // pair_id -> position, of the undecided ones
+  long long next_aside = -1;                  // vacate(): where the next one goes (below all)
   // Per model: its feature labels ("" = unlabelled) and junction count, as outcome() reads them.
   struct ModelFeatures {
     std::shared_ptr<const std::vector<std::string>> labels;
@@ -161,6 +166,20 @@ struct ResultsDb::State {
       in_transaction = true;
       transaction_start = std::chrono::steady_clock::now();
     }
+  }
+  // Moves one pair's rows from pair_id `from` to `to` (which is free).
+  void move_pair(long long from, long long to);
+  // Makes `index` free for a pair of the run: an undecided stored pair there moves aside.
+  void vacate(long long index) {
+    if (pending.empty()) return;
+    const auto it = pending.find(index);
+    if (it == pending.end()) return;
+    const int position = it->second;
+    pending.erase(it);
+    const long long aside = next_aside--;
+    move_pair(index, aside);
+    stored_at[position] = aside;
+    pending.emplace(aside, position);
   }
   // After a pair: ends the transaction when it is full or old enough.
   void pair_added() {
@@ -387,7 +406,19 @@ void exec_with(ResultsDb::State& st, const std::string& sql, const std::vector<l
   if (code != SQLITE_DONE) st.fail(code, "'" + sql + "' failed");
 }
 
+void delete_pair_rows(ResultsDb::State& st, long long id) {
+  for (const char* table : kPairTables) {
+    exec_with(st, std::string("DELETE FROM ") + table + " WHERE pair_id = ?", {id});
+  }
+}
+
 }  // namespace
+
+void ResultsDb::State::move_pair(long long from, long long to) {
+  for (const char* table : kPairTables) {
+    exec_with(*this, std::string("UPDATE ") + table + " SET pair_id = ? WHERE pair_id = ?", {to, from});
+  }
+}
 
 ResultsDb::ResultsDb(std::unique_ptr<State> state) : state_(std::move(state)) {}
 ResultsDb::ResultsDb(ResultsDb&&) noexcept = default;
@@ -454,42 +485,50 @@ ResultsDb ResultsDb::reopen(const std::string& staging_path, const std::string& 
           "DELETE FROM method_figures; DELETE FROM class_figures;"
           "DELETE FROM matches WHERE method_id = " + std::to_string(collection) + ";"
           "DELETE FROM pair_counts WHERE method_id = " + std::to_string(collection) + ";");
-  // The pairs are set aside under ids -1, -2, ... (in id order), out of the way of the run's ids
-  // (0, 1, ...): first all moved below any id there may be, then numbered.
-  const std::string offset = std::to_string(1LL << 40);
-  for (const char* table : kPairTables) {
-    st.exec(std::string("UPDATE ") + table + " SET pair_id = pair_id - " + offset + ";");
+  st.exec("COMMIT;");
+  // The pairs stay where they are: a run of the same models takes each at its own id.
+  st.stored = read_pairs(st, "main", "ASC");
+  for (int k = 0; k < static_cast<int>(st.stored.size()); ++k) {
+    st.stored_at.push_back(st.stored[k].id);
+    st.pending.emplace(st.stored[k].id, k);
+    st.next_aside = std::min(st.next_aside, static_cast<long long>(st.stored[k].id) - 1);
   }
-  st.exec("CREATE TEMP TABLE set_aside (old INTEGER PRIMARY KEY, new INTEGER NOT NULL);"
-          "INSERT INTO set_aside SELECT pair_id, -ROW_NUMBER() OVER (ORDER BY pair_id) FROM pairs;");
-  for (const char* table : kPairTables) {
-    st.exec(std::string("UPDATE ") + table +
-            " SET pair_id = (SELECT new FROM set_aside WHERE old = pair_id);");
-  }
-  st.exec("DROP TABLE set_aside; COMMIT;");
-  st.stored = read_pairs(st, "main", "DESC");
   return ResultsDb(std::move(state));
 }
 
 const std::vector<ResultsDb::StoredPair>& ResultsDb::stored_pairs() const { return state_->stored; }
 
-void ResultsDb::keep_pair(int stored_id, int index) {
-  State& st = *state_;
-  if (stored_id >= 0) throw std::logic_error("keep_pair: " + std::to_string(stored_id) + " is not a stored pair");
-  st.begin();
-  for (const char* table : kPairTables) {
-    exec_with(st, std::string("UPDATE ") + table + " SET pair_id = ? WHERE pair_id = ?", {index, stored_id});
+namespace {
+// The current pair_id of undecided stored pair `position`; throws for a decided or unknown one.
+long long pending_id(ResultsDb::State& st, int position, const char* what) {
+  if (position < 0 || position >= static_cast<int>(st.stored_at.size()) ||
+      st.pending.count(st.stored_at[position]) == 0) {
+    throw std::logic_error(std::string(what) + ": " + std::to_string(position) +
+                           " is not an undecided stored pair");
   }
+  return st.stored_at[position];
+}
+}  // namespace
+
+void ResultsDb::keep_pair(int stored, int index) {
+  State& st = *state_;
+  const long long at = pending_id(st, stored, "keep_pair");
+  st.begin();
+  st.pending.erase(at);
+  if (at != index) {
+    st.vacate(index);
+    st.move_pair(at, index);
+  }
+  st.stored_at[stored] = index;
   st.pair_added();
 }
 
-void ResultsDb::drop_pair(int stored_id) {
+void ResultsDb::drop_pair(int stored) {
   State& st = *state_;
-  if (stored_id >= 0) throw std::logic_error("drop_pair: " + std::to_string(stored_id) + " is not a stored pair");
+  const long long at = pending_id(st, stored, "drop_pair");
   st.begin();
-  for (const char* table : kPairTables) {
-    exec_with(st, std::string("DELETE FROM ") + table + " WHERE pair_id = ?", {stored_id});
-  }
+  st.pending.erase(at);
+  delete_pair_rows(st, at);
 }
 
 std::vector<ResultsDb::StoredPair> ResultsDb::add_database(const std::string& path) {
@@ -647,6 +686,7 @@ void ResultsDb::flush() {
 void ResultsDb::add_pair(int index, const eval::PairFile& file) {
   State& st = *state_;
   st.begin();
+  st.vacate(index);
   Row(st, st.statement("INSERT INTO pairs VALUES " + placeholders(20)))
       .integer(index)
       .text(file.a.id)
@@ -689,6 +729,7 @@ void ResultsDb::add_failed_pair(int index, const std::string& a, const std::stri
                                 const std::string& error) {
   State& st = *state_;
   st.begin();
+  st.vacate(index);
   Row row(st, st.statement("INSERT INTO pairs VALUES " + placeholders(20)));
   row.integer(index).text(a).text(b).integer(0).text(error);
   for (int k = 0; k < 15; ++k) row.null();
@@ -776,7 +817,8 @@ void ResultsDb::finish(const std::string& final_path) {
   State& st = *state_;
   // The stored pairs no one kept, and the features of models left in no matched pair.
   st.begin();
-  for (const char* table : kPairTables) st.exec(std::string("DELETE FROM ") + table + " WHERE pair_id < 0;");
+  for (const auto& [id, position] : st.pending) delete_pair_rows(st, id);
+  st.pending.clear();
   st.exec("DELETE FROM features WHERE model_id NOT IN"
           " (SELECT a FROM pairs WHERE ok = 1 UNION SELECT b FROM pairs WHERE ok = 1);");
   st.commit();

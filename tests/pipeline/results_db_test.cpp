@@ -218,38 +218,57 @@ TEST(ResultsDb, AnOutcomeReadBackIsThePairFilesOutcome) {
   fs::remove_all(dir);
 }
 
-// A reopened database sets its pairs aside; those kept (under new ids) and those added again give
-// the bytes of a database written in one go, and what is neither kept nor added is gone.
+// A reopened database keeps its pairs until each is kept (at its own id or another) or dropped;
+// what the run then holds gives the bytes of a database written in one go, and what
+// it did not take is gone.
 TEST(ResultsDb, AReopenedDatabaseKeepsWhatIsKept) {
   const fs::path dir = testing::fresh_test_dir("evbatch-results-db-reopen");
   write_db(dir / "once", {0, 1, 2});
-  // The finished run of three pairs; pair a__c is reused, a__b matched again, b__c dropped.
+  // The same run again: a__c is reused, a__b and b__c matched again.
   fs::create_directories(dir / "again");
   fs::copy_file(dir / "once" / "results.sqlite", dir / "again" / "results.sqlite");
-  ResultsDb db = ResultsDb::reopen((dir / "again" / "results.sqlite.staged").string(),
-                                   (dir / "again" / "results.sqlite").string());
-  ASSERT_EQ(db.stored_pairs().size(), 3u);
-  std::map<std::string, int> stored;
-  for (const ResultsDb::StoredPair& p : db.stored_pairs()) {
-    EXPECT_LT(p.id, 0);
-    stored[p.a + "__" + p.b] = p.id;
+  {
+    ResultsDb db = ResultsDb::reopen((dir / "again" / "results.sqlite.staged").string(),
+                                     (dir / "again" / "results.sqlite").string());
+    ASSERT_EQ(db.stored_pairs().size(), 3u);
+    EXPECT_EQ(db.stored_pairs()[0].a + db.stored_pairs()[0].b, "ab");
+    EXPECT_EQ(db.stored_pairs()[0].fingerprint, test_files()[0].fingerprint);
+    EXPECT_FALSE(db.stored_pairs()[2].ok);
+    EXPECT_EQ(db.stored_pairs()[2].error, "model c failed");
+    db.keep_pair(1, 1);
+    EXPECT_EQ(db.outcome(1, 0).b, "c");
+    EXPECT_THROW(db.keep_pair(1, 1), std::logic_error);  // decided already
+    db.drop_pair(0);
+    db.add_pair(0, test_files()[0]);
+    db.drop_pair(2);
+    db.add_failed_pair(2, "b", "c", "model c failed");
+    finish_run(db, dir / "again");
   }
-  EXPECT_EQ(db.stored_pairs()[0].fingerprint, test_files()[0].fingerprint);
-  EXPECT_FALSE(db.stored_pairs()[2].ok);
-  EXPECT_EQ(db.stored_pairs()[2].error, "model c failed");
-  db.keep_pair(stored.at("a__c"), 1);
-  EXPECT_EQ(db.outcome(1, 0).b, "c");
-  db.drop_pair(stored.at("a__b"));
-  db.add_pair(0, test_files()[0]);
-  db.drop_pair(stored.at("b__c"));
-  db.add_failed_pair(2, "b", "c", "model c failed");
-  finish_run(db, dir / "again");
   EXPECT_EQ(read_bytes(dir / "once" / "results.sqlite"), read_bytes(dir / "again" / "results.sqlite"));
 
-  // Reopened with nothing kept: the finished database holds no pair and no feature.
-  ResultsDb none = ResultsDb::reopen((dir / "again" / "results.sqlite.staged").string(),
+  // Pair ids that move (a model added before them): each stored pair is kept at another id, one
+  // in the place of another that is still undecided.
+  {
+    ResultsDb db = ResultsDb::reopen((dir / "again" / "results.sqlite.staged").string(),
                                      (dir / "again" / "results.sqlite").string());
-  none.finish((dir / "again" / "results.sqlite").string());
+    db.keep_pair(0, 1);  // a__b into a__c's place
+    db.keep_pair(1, 5);  // a__c, moved aside a moment ago
+    db.drop_pair(2);
+    EXPECT_EQ(db.outcome(1, 0).b, "b");
+    EXPECT_EQ(db.outcome(5, 0).b, "c");
+    db.finish((dir / "again" / "results.sqlite").string());
+  }
+  EXPECT_EQ(query(dir / "again" / "results.sqlite", "SELECT group_concat(pair_id) FROM pairs"), "1,5");
+  EXPECT_EQ(query(dir / "again" / "results.sqlite",
+                  "SELECT COUNT(*) FROM matches WHERE pair_id NOT IN (1, 5)"),
+            "0");
+
+  // Reopened with nothing kept: the finished database holds no pair and no feature.
+  {
+    ResultsDb none = ResultsDb::reopen((dir / "again" / "results.sqlite.staged").string(),
+                                       (dir / "again" / "results.sqlite").string());
+    none.finish((dir / "again" / "results.sqlite").string());
+  }
   EXPECT_EQ(query(dir / "again" / "results.sqlite", "SELECT COUNT(*) FROM pairs"), "0");
   EXPECT_EQ(query(dir / "again" / "results.sqlite", "SELECT COUNT(*) FROM features"), "0");
   EXPECT_EQ(query(dir / "again" / "results.sqlite", "SELECT COUNT(*) FROM models"), "0");

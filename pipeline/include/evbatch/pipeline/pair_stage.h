@@ -38,9 +38,9 @@ struct PairOutcome {
   bool truncated = false;
   int search_step = 0;        // which adaptive search step answered (MatchResult::search_step)
   PairAnswer answer;          // when ok
-  // < 0: a resumed pair whose results are the run database's stored pair of this id
-  // (ResultsDb::stored_pairs); the other fields but `sequence` are then not set.
-  int stored_id = 0;
+  // >= 0: a resumed pair whose results are the run database's stored pair at this position in
+  // ResultsDb::stored_pairs(); the other fields but `sequence` are then not set.
+  int stored = -1;
 };
 
 // Hash of everything a pair's result depends on: both skeleton keys, landmark files, and the

@@ -36,8 +36,8 @@ class ResultsDb {
   // Continues the staging database of an interrupted run, or a copy of a finished run's
   // `previous_final` when no staging file is there (neither: an empty one, as create()). What
   // described the whole run (models, figures, the collection stage's answers) is removed; its
-  // pairs are set aside as stored_pairs() until keep_pair() takes one into the run or finish()
-  // drops it. Throws std::runtime_error naming the file when it is not an intact results database
+  // pairs stay, as stored_pairs(), until keep_pair() takes one into the run or drop_pair() or
+  // finish() drops it; one in the way of a pair id the run adds or keeps moves aside. Throws std::runtime_error naming the file when it is not an intact results database
   // of this schema.
   static ResultsDb reopen(const std::string& staging_path, const std::string& previous_final);
   ResultsDb(ResultsDb&&) noexcept;
@@ -65,10 +65,11 @@ class ResultsDb {
     std::string error;
   };
   [[nodiscard]] const std::vector<StoredPair>& stored_pairs() const;
-  // Takes stored pair `stored_id` into the run as pair `index` (its inputs are unchanged).
-  void keep_pair(int stored_id, int index);
-  // Removes stored pair `stored_id` (its pair is computed again).
-  void drop_pair(int stored_id);
+  // Takes stored pair `stored` (its position in stored_pairs()) into the run as pair `index`:
+  // its inputs are unchanged. Free when the pair keeps its id (the same models as before).
+  void keep_pair(int stored, int index);
+  // Removes stored pair `stored` (its pair is matched again).
+  void drop_pair(int stored);
 
   // Copies every pair of the results database at `path` (a shard's) into this one and returns
   // them, by ascending id. Throws std::runtime_error naming `path` when it is not an intact results
