@@ -12,11 +12,12 @@ build_dir=${BUILD_DIR:-$root/build-test}
 (cd "$build_dir" && ctest --output-on-failure --timeout 1200 -j "${JOBS:-2}" \
   --label-exclude '^(browser|slurm)$')
 
-# The benchmark regression checker's, the scale benchmark's (with a stand-in evbatch) and the
-# robustness benchmark's own tests (standard-library Python; the last drives build_dir's
-# evbatch_mesh_variant on meshes it writes itself).
+# The benchmark regression checker's, the scale benchmark's (with a stand-in evbatch), the
+# augmented zoo's and the robustness benchmark's own tests (standard-library Python; the last
+# drives build_dir's evbatch_mesh_variant on meshes it writes itself).
 python3 "$root/scripts/tests/test_bench_compare.py"
 python3 "$root/scripts/tests/test_scale_bench.py"
+python3 "$root/scripts/tests/test_augment_zoo.py"
 EVBATCH_MESH_VARIANT="$build_dir/core/mesh/evbatch_mesh_variant" \
   python3 "$root/scripts/tests/test_robustness.py"
 
