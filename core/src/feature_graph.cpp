@@ -54,6 +54,9 @@ void FeatureGraph::validate() const {
   for (const double c : chirality) {
     if (!(c >= -1.0 && c <= 1.0)) throw std::invalid_argument("feature graph: chirality outside [-1, 1]");
   }
+  if (leaving.size() != 0 && (leaving.cols() != fs || !leaving.allFinite())) {
+    throw std::invalid_argument("feature graph: leaving directions do not match the feature count");
+  }
   if (!path_length.allFinite() || !path_radius.allFinite() || !embedded.allFinite()) {
     throw std::invalid_argument("feature graph: non-finite descriptors");
   }
@@ -82,7 +85,7 @@ FeatureGraphResult build_feature_graph(const SkeletonGraph& skeleton,
     g.radius[i] = node.radius;
     g.position.col(i) = node.position;
   }
-  g.chirality = terminal_chirality(skeleton, descriptors.features, options.chirality);
+  g.chirality = terminal_chirality(skeleton, descriptors.features, options.chirality, &g.leaving);
 
   start = std::chrono::steady_clock::now();
   if (!options.pose_normalise) {

@@ -164,6 +164,9 @@ void SiblingRefinementOptions::validate() const {
   if (!(handedness_weight >= 0.0)) {
     throw std::invalid_argument("refine_siblings: handedness_weight must be >= 0");
   }
+  if (!(leaving_weight >= 0.0)) {
+    throw std::invalid_argument("refine_siblings: leaving_weight must be >= 0");
+  }
 }
 
 SiblingRefinementResult refine_siblings(const FeatureGraph& P, const FeatureGraph& Q,
@@ -244,6 +247,25 @@ SiblingRefinementResult refine_siblings(const FeatureGraph& P, const FeatureGrap
         const bool usable = dp.norm() > 0.0 && dq.norm() > 0.0;
         cost(r, c) = usable ? (rotation * dp.normalized() - dq.normalized()).squaredNorm() : 4.0;
         allowed[r][c] = votes_of(group.p_nodes[r], group.q_nodes[c]) > 0;
+      }
+    }
+    // Leaving directions, compared after the rotation that aligns the pairs outside the group.
+    if (options.leaving_weight > 0.0 && !options.use_embedding && P.leaving.cols() == P.size() &&
+        Q.leaving.cols() == Q.size()) {
+      std::vector<MatchedPair> outside;
+      for (int k = 0; k < static_cast<int>(pairs.size()); ++k) {
+        if (std::find(group.slots.begin(), group.slots.end(), k) == group.slots.end()) {
+          outside.push_back(pairs[k]);
+        }
+      }
+      const Eigen::Matrix3d aligning = outside.size() >= 3 ? aligning_rotation(xp, xq, outside) : rotation;
+      for (int r = 0; r < rows; ++r) {
+        const Eigen::Vector3d bp = P.leaving.col(group.p_nodes[r]);
+        for (int c = 0; c < cols; ++c) {
+          const Eigen::Vector3d bq = Q.leaving.col(group.q_nodes[c]);
+          const bool usable = bp.norm() > 0.0 && bq.norm() > 0.0;
+          cost(r, c) += options.leaving_weight * (usable ? (aligning * bp - bq).squaredNorm() : 2.0);
+        }
       }
     }
     // Relative branch lengths: each tip's skeletal path length from the junction over the

@@ -23,9 +23,11 @@ void TerminalChiralityOptions::validate() const {
 }
 
 std::vector<double> terminal_chirality(const SkeletonGraph& skeleton, const FeatureNodes& features,
-                                       const TerminalChiralityOptions& options) {
+                                       const TerminalChiralityOptions& options,
+                                       Eigen::Matrix3Xd* leaving) {
   options.validate();
   const int n = skeleton.node_count();
+  if (leaving != nullptr) leaving->setZero(3, features.size());
   const std::vector<std::vector<std::pair<int, double>>> adjacency = skeleton.weighted_adjacency();
   std::vector<double> result(features.size(), 0.0);
   std::vector<int> path;
@@ -72,6 +74,7 @@ std::vector<double> terminal_chirality(const SkeletonGraph& skeleton, const Feat
     const Eigen::Vector3d l = unit_or_zero(x_root - x_tip);
     const Eigen::Vector3d b = unit_or_zero(skeleton.nodes[path[k_root]].position - x_root);
     result[f] = t.dot(l.cross(b));
+    if (leaving != nullptr) leaving->col(f) = b;
   }
   return result;
 }

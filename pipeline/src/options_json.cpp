@@ -149,6 +149,7 @@ void describe(V& v, SiblingRefinementOptions& o) {
   v("vote_weight", o.vote_weight);
   v("length_weight", o.length_weight);
   v("handedness_weight", o.handedness_weight);
+  v("leaving_weight", o.leaving_weight);
   v("group_by_matched_junctions", o.group_by_matched_junctions);
   v("max_group_size", o.max_group_size);
 }

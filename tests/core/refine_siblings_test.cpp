@@ -186,6 +186,7 @@ TEST(RefineSiblings, HandednessOverturnsVotesForALeftRightSwap) {
   SiblingRefinementOptions options;
   options.enabled = true;
   options.handedness_weight = 0.0;
+  options.leaving_weight = 0.0;  // the leaving directions would undo it too
   const SiblingRefinementResult votes_win = refine_siblings(a.graph, b.graph, pairs, votes, options);
   EXPECT_EQ(votes_win.groups_changed, 0);
   options.handedness_weight = 1000.0;
@@ -196,6 +197,39 @@ TEST(RefineSiblings, HandednessOverturnsVotesForALeftRightSwap) {
   const SiblingRefinementResult kept =
       refine_siblings(a.graph, b.graph, identity(a, b), uniform_votes(a, b, 1), options);
   EXPECT_EQ(kept.groups_changed, 0);
+}
+
+TEST(RefineSiblings, LeavingDirectionsKeepCrossedLimbsApart) {
+  // Copy b has its fore feet crossed: each tip lies where the other's is on a, so the tip
+  // directions from the junction favour the swap, while each leg still leaves the shoulders to
+  // its own side (FeatureGraph::leaving, from the skeleton near the junction).
+  const Named a = quadruped();
+  Named b = quadruped();
+  const int left = b.index("left_fore_foot"), right = b.index("right_fore_foot");
+  ASSERT_EQ(b.graph.leaving.cols(), b.graph.size());
+  EXPECT_GT(b.graph.leaving.col(left).norm(), 0.99);
+  const Eigen::Vector3d left_tip = b.graph.position.col(left);
+  b.graph.position.col(left) = b.graph.position.col(right);
+  b.graph.position.col(right) = left_tip;
+  SiblingRefinementOptions options;
+  options.enabled = true;
+  options.vote_weight = options.length_weight = options.handedness_weight = 0.0;
+  options.leaving_weight = 0.0;
+  const std::vector<MatchedPair> correct = identity(a, b);
+  const SiblingRefinementResult directions = refine_siblings(a.graph, b.graph, correct, uniform_votes(a, b, 1), options);
+  EXPECT_EQ(directions.pairs_changed, 2);  // the tip directions alone swap them
+  options.leaving_weight = 4.0;
+  const SiblingRefinementResult kept = refine_siblings(a.graph, b.graph, correct, uniform_votes(a, b, 1), options);
+  EXPECT_EQ(kept.groups_changed, 0);
+  // And a swapped answer is undone by the leaving directions, against the tip directions.
+  std::vector<MatchedPair> swapped = correct;
+  swap_partners(swapped, a.index("left_fore_foot"), a.index("right_fore_foot"));
+  const SiblingRefinementResult fixed = refine_siblings(a.graph, b.graph, swapped, uniform_votes(a, b, 1), options);
+  EXPECT_EQ(fixed.pairs_changed, 2);
+  for (const MatchedPair& m : fixed.pairs) EXPECT_EQ(a.names[m.p], b.names[m.q]) << a.names[m.p];
+  options.leaving_weight = -1.0;
+  EXPECT_THROW((void)refine_siblings(a.graph, b.graph, correct, uniform_votes(a, b, 1), options),
+               std::invalid_argument);
 }
 
 TEST(RefineSiblings, RejectsAMisshapenVoteTableAndANegativeHandednessWeight) {

@@ -34,6 +34,10 @@ struct FeatureGraph {
   // terminal_chirality per feature, in [-1, 1] (0 for junctions); empty: not known, and
   // resolve_mirror_flips leaves the pair alone.
   std::vector<double> chirality;
+  // Per feature: the unit direction in which a terminal's branch leaves its junction
+  // (terminal_chirality's b, model coordinates); zero for junctions and where there is none.
+  // Empty: not known (refine_siblings then has no leaving term).
+  Eigen::Matrix3Xd leaving;
 
   [[nodiscard]] int size() const { return static_cast<int>(kind.size()); }
   [[nodiscard]] bool is_junction(int f) const { return f < junction_count; }

@@ -45,14 +45,25 @@ struct SiblingRefinementOptions {
   // not cross (a cyclic permutation of three keeps every sign: the direction term settles
   // those). Must be >= 0 (throws).
   double handedness_weight = 4.0;
+  // Weight of a leaving-direction term: each pair adds leaving_weight * ||R' b_p - b_q||^2 (in
+  // [0, 4]), b = the direction in which the tip's branch leaves its junction
+  // (FeatureGraph::leaving) and R' the rotation that best aligns the matched pairs outside the
+  // group (all pairs when fewer than three are outside). An arm leaves the shoulders to its own
+  // side however it is posed, where its tip's direction from the junction (the term above) swings
+  // with the pose; R' does not lean on the group's own, possibly swapped, pairs. Model
+  // coordinates only (no term with use_embedding; dimensionless, 0 = off, must be >= 0). 2 was
+  // chosen on SMAL_r half A and confirmed on half B, the zoo and the humans (the `leaving`
+  // rows of docs/ablation_generality_*.md).
+  double leaving_weight = 2.0;
   // Group each tip under its nearest *matched* junction rather than its nearest junction, so a
   // spurious unmatched junction near a foot does not take the foot out of every group (off: it
   // lost on SMAL_r half B and the zoo).
   bool group_by_matched_junctions = false;
   // Largest number of terminals on either side of a group (the search is exhaustive).
   int max_group_size = 6;
-  // Throws std::invalid_argument unless max_group_size >= 1 and handedness_weight >= 0 (the group
-  // search prunes on partial sums, so the pairwise handedness cost must not be negative).
+  // Throws std::invalid_argument unless max_group_size >= 1, handedness_weight >= 0 (the group
+  // search prunes on partial sums, so the pairwise handedness cost must not be negative) and
+  // leaving_weight >= 0.
   void validate() const;
 };
 

@@ -13,6 +13,7 @@
 // the legs cross. Mirroring the model flips every sign; rotating, scaling or bending it
 // elsewhere does not.
 
+#include <Eigen/Core>
 #include <vector>
 
 #include "evbatch/core/skeleton_graph.h"
@@ -32,9 +33,14 @@ struct TerminalChiralityOptions {
 
 // One value in [-1, 1] per feature node, in feature order (features.size() values); 0 for
 // junctions, for terminals whose branch has no junction (an isolated chain) or where a direction
-// is zero. Throws std::invalid_argument on invalid options or a feature index out of range.
+// is zero. When `leaving` is given it receives b per feature (3 x features.size(), model
+// coordinates; zero where there is no junction or for junctions): the direction in which the
+// branch leaves its junction, which a limb's pose hardly changes (an arm leaves the shoulders
+// sideways whether it hangs or is raised). Throws std::invalid_argument on invalid options or a
+// feature index out of range.
 [[nodiscard]] std::vector<double> terminal_chirality(const SkeletonGraph& skeleton,
                                                      const FeatureNodes& features,
-                                                     const TerminalChiralityOptions& options = {});
+                                                     const TerminalChiralityOptions& options = {},
+                                                     Eigen::Matrix3Xd* leaving = nullptr);
 
 }  // namespace evbatch
