@@ -374,10 +374,14 @@ PairExecution execute_pairs(const RunConfig& config, const RunOptions& options,
     progress.update(models_done, model_count, pairs_done, pair_count);
     return tbb::flow::continue_msg{};
   });
-  // At most `window` pairs are matched or wait for the store at a time: the store is serial (and
-  // can be slower than the matchers), and a waiting result holds its pair file. Ready pairs
+  // At most `window` pairs, 8 per thread the run may use (the arena's concurrency capped by
+  // --threads' global_control), are matched or wait for the store at a time: the store is serial
+  // (and can be slower than the matchers), and a waiting result holds its pair file. Ready pairs
   // beyond the window wait as indices.
-  const std::size_t window = 8 * static_cast<std::size_t>(tbb::this_task_arena::max_concurrency());
+  const std::size_t threads = std::min<std::size_t>(
+      static_cast<std::size_t>(tbb::this_task_arena::max_concurrency()),
+      tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism));
+  const std::size_t window = 8 * std::max<std::size_t>(threads, 1);
   tbb::flow::queue_node<int> ready_pairs(graph);
   tbb::flow::limiter_node<int> admit(graph, window);
   tbb::flow::make_edge(model_source, prepare);

@@ -462,8 +462,11 @@ ResultsDb ResultsDb::create(const std::string& staging_path) {
 
 ResultsDb ResultsDb::reopen(const std::string& staging_path, const std::string& previous_final) {
   std::error_code error;
+  // The file the checks name: the staging file, or the finished database it is a copy of.
+  std::string source = staging_path;
   if (!fs::exists(staging_path, error)) {
     if (!fs::is_regular_file(previous_final, error)) return create(staging_path);
+    source = previous_final;
     for (const std::string& f : staging_files(staging_path)) fs::remove(f, error);
     fs::copy_file(previous_final, staging_path, error);
     if (error) {
@@ -476,7 +479,7 @@ ResultsDb ResultsDb::reopen(const std::string& staging_path, const std::string& 
   st.path = staging_path;
   const int code = sqlite3_open_v2(staging_path.c_str(), &st.db, SQLITE_OPEN_READWRITE, nullptr);
   if (code != SQLITE_OK) st.fail(code, "cannot open the results database");
-  check_results_db(st, "main", staging_path);
+  check_results_db(st, "main", source);
   st.exec("PRAGMA journal_mode=WAL; PRAGMA synchronous=NORMAL;");
   // What described the whole run is written again at its end.
   const int collection = method_id(eval::Method::kCollectionConsistency);

@@ -253,6 +253,19 @@ TEST(E2eRun, WithoutPairFilesTheDatabaseAndTablesAreTheSame) {
             std::vector<std::string>{"6"});
   EXPECT_EQ(query_db(dir / "b" / "results.sqlite", "SELECT COUNT(*) FROM pairs WHERE pair_id < 0"),
             std::vector<std::string>{"0"});
+  // A damaged database is named, and the resumed run matches every pair again.
+  const std::string finished = read_bytes(dir / "b" / "results.sqlite");
+  std::string damaged = finished;
+  ASSERT_GT(damaged.size(), 8192u);
+  damaged.replace(4096, 4096, std::string(4096, '\x5a'));
+  write_bytes(dir / "b" / "results.sqlite", damaged);
+  ProcessResult r;
+  const json repaired = run_ok(resume, dir / "logs", dir / "b", &r);  // warnings show when quiet
+  EXPECT_EQ(repaired.value("pairs_resumed", -1), 0);
+  EXPECT_NE(r.err.find("warning: " + (dir / "b" / "results.sqlite").string() + ": "), std::string::npos)
+      << r.err;
+  EXPECT_NE(r.err.find("matched again"), std::string::npos) << r.err;
+  EXPECT_EQ(read_bytes(dir / "b" / "results.sqlite"), finished);
 }
 
 // Skeletons do not depend on the executable (MCF's order is heap-independent), so the cache key
