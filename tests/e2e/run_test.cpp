@@ -350,25 +350,26 @@ TEST(E2eRun, BrokenMeshAndBrokenAnnotationAmongGoodModels) {
   EXPECT_FALSE(fs::exists(out / "skeletons" / "torn.json"));
 }
 
-TEST(E2eRun, KillAndResumeGivesTheUninterruptedOutputs) {
+// Five ~5k-vertex SMAL models (about 0.7 s of extraction each, so a run lasts a few seconds), or
+// the reason they cannot be used.
+std::optional<std::string> five_smal_models(json& models) {
   const std::optional<fs::path> smal = smal_dir();
-  if (!smal)
-    GTEST_SKIP() << "SMAL_r data absent under " << EVBATCH_SHARED_DIR << "/datasets/smal_r";
-  // Five ~5k-vertex SMAL models: about 0.7 s of extraction each, so the run lasts a few seconds.
-  const std::vector<std::pair<std::string, std::string>> chosen = {{"cougar", "feline"},
-                                                                   {"cow_alph", "cow"},
-                                                                   {"dog2", "canine"},
-                                                                   {"lion3", "feline"},
-                                                                   {"muybridge_101_03", "canine"}};
-  json models = json::array();
-  for (const auto& [id, model_class] : chosen) {
+  if (!smal) return "SMAL_r data absent under " + std::string(EVBATCH_SHARED_DIR) + "/datasets/smal_r";
+  models = json::array();
+  for (const auto& [id, model_class] : std::vector<std::pair<std::string, std::string>>{
+           {"cougar", "feline"}, {"cow_alph", "cow"}, {"dog2", "canine"}, {"lion3", "feline"},
+           {"muybridge_101_03", "canine"}}) {
     const fs::path mesh = *smal / "meshes" / (id + ".off");
     const fs::path landmarks = *smal / "landmarks" / (id + ".landmarks.json");
-    if (!fs::is_regular_file(mesh) || !fs::is_regular_file(landmarks)) {
-      GTEST_SKIP() << "SMAL_r model " << id << " absent";
-    }
+    if (!fs::is_regular_file(mesh) || !fs::is_regular_file(landmarks)) return "SMAL_r model " + id + " absent";
     models.push_back(model_entry(id, mesh, landmarks, model_class));
   }
+  return std::nullopt;
+}
+
+TEST(E2eRun, KillAndResumeGivesTheUninterruptedOutputs) {
+  json models;
+  if (const std::optional<std::string> missing = five_smal_models(models)) GTEST_SKIP() << *missing;
   TempDir dir("resume");
   const fs::path config = write_run_config(dir.path(), models, "resume-e2e");
 
@@ -444,20 +445,8 @@ TEST(E2eRun, KillAndResumeGivesTheUninterruptedOutputs) {
 // half second): --resume continues it, reuses exactly the committed pairs, and writes the bytes of
 // an uninterrupted run.
 TEST(E2eRun, KillAndResumeWithoutPairFilesContinuesTheDatabase) {
-  const std::optional<fs::path> smal = smal_dir();
-  if (!smal)
-    GTEST_SKIP() << "SMAL_r data absent under " << EVBATCH_SHARED_DIR << "/datasets/smal_r";
-  json models = json::array();
-  for (const auto& [id, model_class] : std::vector<std::pair<std::string, std::string>>{
-           {"cougar", "feline"}, {"cow_alph", "cow"}, {"dog2", "canine"}, {"lion3", "feline"},
-           {"muybridge_101_03", "canine"}}) {
-    const fs::path mesh = *smal / "meshes" / (id + ".off");
-    const fs::path landmarks = *smal / "landmarks" / (id + ".landmarks.json");
-    if (!fs::is_regular_file(mesh) || !fs::is_regular_file(landmarks)) {
-      GTEST_SKIP() << "SMAL_r model " << id << " absent";
-    }
-    models.push_back(model_entry(id, mesh, landmarks, model_class));
-  }
+  json models;
+  if (const std::optional<std::string> missing = five_smal_models(models)) GTEST_SKIP() << *missing;
   TempDir dir("resume-db");
   const fs::path config = write_run_config(dir.path(), models, "resume-db-e2e");
   json without = read_json(config);
