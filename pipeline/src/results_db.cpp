@@ -32,6 +32,9 @@ constexpr auto kTransactionSpan = std::chrono::milliseconds(500);
 // than they are written, commits stay this far apart.
 constexpr auto kFlushInterval = std::chrono::milliseconds(50);
 
+// How long the writer waits for a lock another connection holds (a reader of the staging file).
+constexpr int kBusyTimeoutMilliseconds = 10000;
+
 // The tables that hold one pair's rows, keyed by pair_id.
 constexpr std::array<const char*, 4> kPairTables = {"pairs", "matches", "pair_counts", "levels"};
 
@@ -438,6 +441,8 @@ ResultsDb ResultsDb::create(const std::string& staging_path) {
   const int code = sqlite3_open_v2(staging_path.c_str(), &state->db,
                                    SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, nullptr);
   if (code != SQLITE_OK) state->fail(code, "cannot create the results database");
+  // A reader (a user's sqlite3, a monitoring query) may hold a lock for a moment: wait for it.
+  sqlite3_busy_timeout(state->db, kBusyTimeoutMilliseconds);
   state->exec("PRAGMA journal_mode=WAL; PRAGMA synchronous=NORMAL;");
   state->exec(schema());
   Row(*state, state->statement("INSERT INTO run VALUES (?, ?)"))
@@ -479,6 +484,7 @@ ResultsDb ResultsDb::reopen(const std::string& staging_path, const std::string& 
   st.path = staging_path;
   const int code = sqlite3_open_v2(staging_path.c_str(), &st.db, SQLITE_OPEN_READWRITE, nullptr);
   if (code != SQLITE_OK) st.fail(code, "cannot open the results database");
+  sqlite3_busy_timeout(st.db, kBusyTimeoutMilliseconds);
   check_results_db(st, "main", source);
   st.exec("PRAGMA journal_mode=WAL; PRAGMA synchronous=NORMAL;");
   // What described the whole run is written again at its end.
