@@ -111,6 +111,7 @@ RunReport run_merge(const RunConfig& config, const MergeOptions& options) {
   // folder is ours (claimed above) and the staging database is one of its files.
   dir.record(results_db_names());
   ResultsDb db = ResultsDb::create(results_db_staging_path(config.output_dir));
+  const bool pair_files = writes_pair_files(config);
   std::vector<ResultsDb::StoredPair> pairs(all_pairs.size());
   std::vector<int> shard_of(all_pairs.size(), 0);
   RunFigures figures;
@@ -142,7 +143,7 @@ RunReport run_merge(const RunConfig& config, const MergeOptions& options) {
       }
       // With pair files, the shard's file of each matched pair is copied below: it must be there
       // and be the pair its database holds.
-      if (p.ok && writes_pair_files(config)) {
+      if (p.ok && pair_files) {
         const fs::path file = dir / "pairs" / pair_file_name(p.a, p.b);
         if (!read_pair_file_if_current(file.string(), p.fingerprint)) {
           throw std::runtime_error(shard_name(k, n) + ": " + file.string() +
@@ -232,7 +233,6 @@ RunReport run_merge(const RunConfig& config, const MergeOptions& options) {
 
   // The outputs: pair files as the shards wrote them (when the run keeps pair files), then what
   // a single run writes.
-  const bool pair_files = writes_pair_files(config);
   std::set<std::string> pair_names = results_db_names();
   pair_names.insert("summary.json");
   for (const ResultsDb::StoredPair& p : pairs) {

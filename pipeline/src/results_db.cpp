@@ -327,17 +327,20 @@ void fsync_file(const std::string& path) {
   }
 }
 
+// Column `column` of the statement's current row as text ("" for NULL).
+std::string column_text(sqlite3_stmt* s, int column) {
+  const unsigned char* v = sqlite3_column_text(s, column);
+  return v != nullptr ? std::string(reinterpret_cast<const char*>(v)) : std::string();
+}
 
-// One text value of `sql` (its first row and column), or nullopt without a row.
+// One text value of `sql` (its first row and column), or nullopt without a row or for NULL.
 std::optional<std::string> single_text(ResultsDb::State& st, const std::string& sql) {
   sqlite3_stmt* s = nullptr;
   const int code = sqlite3_prepare_v2(st.db, sql.c_str(), -1, &s, nullptr);
   if (code != SQLITE_OK) st.fail(code, "cannot read the database");
   std::optional<std::string> out;
   const int step = sqlite3_step(s);
-  if (step == SQLITE_ROW && sqlite3_column_text(s, 0) != nullptr) {
-    out = reinterpret_cast<const char*>(sqlite3_column_text(s, 0));
-  }
+  if (step == SQLITE_ROW && sqlite3_column_type(s, 0) != SQLITE_NULL) out = column_text(s, 0);
   sqlite3_finalize(s);
   if (step != SQLITE_ROW && step != SQLITE_DONE) st.fail(step, "cannot read the database");
   return out;
@@ -386,15 +389,11 @@ std::vector<ResultsDb::StoredPair> read_pairs(ResultsDb::State& st, const std::s
                           ".pairs ORDER BY pair_id " + order;
   sqlite3_stmt* s = nullptr;
   int step = sqlite3_prepare_v2(st.db, sql.c_str(), -1, &s, nullptr);
-  auto text = [&](int column) {
-    const unsigned char* v = sqlite3_column_text(s, column);
-    return v != nullptr ? std::string(reinterpret_cast<const char*>(v)) : std::string();
-  };
   std::vector<ResultsDb::StoredPair> pairs;
   while (step == SQLITE_OK || step == SQLITE_ROW) {
     if ((step = sqlite3_step(s)) != SQLITE_ROW) break;
-    pairs.push_back({sqlite3_column_int(s, 0), text(1), text(2), sqlite3_column_int(s, 3) != 0,
-                     text(4), text(5)});
+    pairs.push_back({sqlite3_column_int(s, 0), column_text(s, 1), column_text(s, 2),
+                     sqlite3_column_int(s, 3) != 0, column_text(s, 4), column_text(s, 5)});
   }
   sqlite3_finalize(s);
   if (step != SQLITE_DONE) st.fail(step, "cannot read the pairs");
@@ -493,8 +492,8 @@ ResultsDb ResultsDb::reopen(const std::string& staging_path, const std::string& 
           "DELETE FROM run WHERE key <> 'schema'; DELETE FROM models;"
           "DELETE FROM method_figures; DELETE FROM class_figures;"
           "DELETE FROM matches WHERE method_id = " + std::to_string(collection) + ";"
-          "DELETE FROM pair_counts WHERE method_id = " + std::to_string(collection) + ";");
-  st.exec("COMMIT;");
+          "DELETE FROM pair_counts WHERE method_id = " + std::to_string(collection) + ";"
+          "COMMIT;");
   // The pairs stay where they are: a run of the same models takes each at its own id.
   st.stored = read_pairs(st, "main", "ASC");
   for (int k = 0; k < static_cast<int>(st.stored.size()); ++k) {
@@ -587,10 +586,6 @@ std::vector<ResultsDb::StoredPair> ResultsDb::add_database(const std::string& pa
 
 PairOutcome ResultsDb::outcome(int index, int sequence) {
   State& st = *state_;
-  auto text = [](sqlite3_stmt* s, int column) {
-    const unsigned char* v = sqlite3_column_text(s, column);
-    return v != nullptr ? std::string(reinterpret_cast<const char*>(v)) : std::string();
-  };
   PairOutcome out;
   out.sequence = sequence;
   sqlite3_stmt* pair = st.statement(
@@ -600,17 +595,17 @@ PairOutcome ResultsDb::outcome(int index, int sequence) {
   if (sqlite3_step(pair) != SQLITE_ROW) {
     throw std::runtime_error(st.path + ": holds no matched pair " + std::to_string(index));
   }
-  out.a = text(pair, 0);
-  out.b = text(pair, 1);
+  out.a = column_text(pair, 0);
+  out.b = column_text(pair, 1);
   out.scored_pair.a = out.a;
   out.scored_pair.b = out.b;
-  out.scored_pair.class_a = text(pair, 2);
-  out.scored_pair.class_b = text(pair, 3);
+  out.scored_pair.class_a = column_text(pair, 2);
+  out.scored_pair.class_b = column_text(pair, 3);
   out.scored = sqlite3_column_int(pair, 4) != 0;
   out.electors = sqlite3_column_int64(pair, 5);
   out.truncated = sqlite3_column_int(pair, 6) != 0;
   out.search_step = sqlite3_column_int(pair, 7);
-  out.fingerprint = text(pair, 8);
+  out.fingerprint = column_text(pair, 8);
   sqlite3_reset(pair);
 
   auto model = [&](const std::string& id) -> const State::ModelFeatures& {
@@ -621,8 +616,8 @@ PairOutcome ResultsDb::outcome(int index, int sequence) {
     std::vector<std::string> labels;
     State::ModelFeatures features;
     while (sqlite3_step(s) == SQLITE_ROW) {
-      features.junctions += text(s, 0) == feature_kind_name(FeatureKind::kJunction) ? 1 : 0;
-      labels.push_back(text(s, 1));
+      features.junctions += column_text(s, 0) == feature_kind_name(FeatureKind::kJunction) ? 1 : 0;
+      labels.push_back(column_text(s, 1));
     }
     sqlite3_reset(s);
     features.labels = std::make_shared<const std::vector<std::string>>(std::move(labels));

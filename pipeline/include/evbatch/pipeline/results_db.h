@@ -2,10 +2,9 @@
 // results.sqlite: the run's results as one SQLite database (schema and example queries in the
 // README, "Results database"). It is written pair by pair while the run streams (WAL mode, one
 // transaction per batch of pairs, at most 256 pairs or half a second), so no more than one batch
-// of pair results is held; the models,
-// the collection stage's answers and the pooled figures follow at the end. finish() rebuilds it
-// with VACUUM INTO the final file: the same content gives the same bytes, whatever the thread
-// count, a resume or a merge.
+// of pair results is held; the models, the collection stage's answers and the pooled figures
+// follow at the end. finish() rebuilds it with VACUUM INTO the final file: the same content gives
+// the same bytes, whatever the thread count, a resume or a merge.
 //
 // Tables: run, methods, verdicts, models, features, pairs, matches, pair_counts, levels,
 // method_figures, class_figures; views match_details and pair_count_details give matches and
@@ -37,8 +36,8 @@ class ResultsDb {
   // `previous_final` when no staging file is there (neither: an empty one, as create()). What
   // described the whole run (models, figures, the collection stage's answers) is removed; its
   // pairs stay, as stored_pairs(), until keep_pair() takes one into the run or drop_pair() or
-  // finish() drops it; one in the way of a pair id the run adds or keeps moves aside. Throws std::runtime_error naming the file when it is not an intact results database
-  // of this schema.
+  // finish() drops it; one in the way of a pair id the run adds or keeps moves aside. Throws
+  // std::runtime_error naming the file when it is not an intact results database of this schema.
   static ResultsDb reopen(const std::string& staging_path, const std::string& previous_final);
   ResultsDb(ResultsDb&&) noexcept;
   ResultsDb& operator=(ResultsDb&&) noexcept;
