@@ -8,45 +8,89 @@
 
 namespace evbatch {
 
-CorrespondenceCollection::CorrespondenceCollection(std::vector<CollectionModel> models)
-    : models_(std::move(models)) {
+CorrespondenceCollection::CorrespondenceCollection(std::vector<CollectionModel> models,
+                                                   const CollectionConsistencyOptions& options)
+    : models_(std::move(models)), options_(options) {
+  options_.validate();
   for (const CollectionModel& m : models_) {
     if (m.feature_count < 0 || m.junction_count < 0 || m.junction_count > m.feature_count) {
       throw std::invalid_argument("CorrespondenceCollection: bad feature or junction count");
     }
   }
-  map_.assign(models_.size(), std::vector<std::vector<int>>(models_.size()));
+  const int n = model_count();
+  thirds_.resize(n);
+  std::iota(thirds_.begin(), thirds_.end(), 0);
+  // Models without features (failed ones) have no answers to compose: they come last.
+  std::sort(thirds_.begin(), thirds_.end(), [&](int x, int y) {
+    const bool empty_x = models_[x].feature_count == 0, empty_y = models_[y].feature_count == 0;
+    if (empty_x != empty_y) return empty_y;
+    if (models_[x].order_key != models_[y].order_key) return models_[x].order_key < models_[y].order_key;
+    return x < y;
+  });
+  const int k = options_.max_third_models;
+  if (k > 0 && k + 2 < n) thirds_.resize(k + 2);
+  slot_.assign(n, -1);
+  for (int s = 0; s < static_cast<int>(thirds_.size()); ++s) slot_[thirds_[s]] = s;
+  from_.assign(thirds_.size(), std::vector<std::vector<int>>(n));
+  to_.assign(thirds_.size(), std::vector<std::vector<int>>(n));
 }
 
-bool CorrespondenceCollection::has(int a, int b) const {
-  return a >= 0 && b >= 0 && a < model_count() && b < model_count() && !map_[a][b].empty();
+bool CorrespondenceCollection::needs(int a, int b) const {
+  return a >= 0 && b >= 0 && a < model_count() && b < model_count() && a != b &&
+         (slot_[a] >= 0 || slot_[b] >= 0);
 }
 
-const std::vector<int>& CorrespondenceCollection::map(int a, int b) const { return map_[a][b]; }
+bool CorrespondenceCollection::has(int a, int b) const { return needs(a, b) && !map(a, b).empty(); }
+
+const std::vector<int>& CorrespondenceCollection::map(int a, int b) const {
+  static const std::vector<int> none;
+  if (slot_[a] >= 0) return from_[slot_[a]][b];
+  if (slot_[b] >= 0) return to_[slot_[b]][a];
+  return none;
+}
+
+namespace {
+
+// The node maps of a 1-1 answer (p in a, q in b): forward by p, backward by q (-1: unmatched).
+// Throws std::invalid_argument on a node out of range or used twice.
+void node_maps(const std::vector<MatchedPair>& pairs, int features_a, int features_b,
+               std::vector<int>& forward, std::vector<int>& backward) {
+  forward.assign(features_a, -1);
+  backward.assign(features_b, -1);
+  for (const MatchedPair& m : pairs) {
+    if (m.p < 0 || m.q < 0 || m.p >= features_a || m.q >= features_b) {
+      throw std::invalid_argument("CorrespondenceCollection: feature index out of range");
+    }
+    if (forward[m.p] >= 0 || backward[m.q] >= 0) {
+      throw std::invalid_argument("CorrespondenceCollection: a node is matched twice");
+    }
+    forward[m.p] = m.q;
+    backward[m.q] = m.p;
+  }
+}
+
+}  // namespace
 
 void CorrespondenceCollection::add(int a, int b, const std::vector<MatchedPair>& pairs) {
   if (a < 0 || b < 0 || a >= model_count() || b >= model_count() || a == b) {
     throw std::invalid_argument("CorrespondenceCollection::add: model index out of range");
   }
-  if (!map_[a][b].empty()) {
+  if (has(a, b)) {
     throw std::invalid_argument("CorrespondenceCollection::add: models " + std::to_string(a) +
                                 " and " + std::to_string(b) + " already have an answer");
   }
-  std::vector<int> forward(models_[a].feature_count, -1), backward(models_[b].feature_count, -1);
-  for (const MatchedPair& m : pairs) {
-    if (m.p < 0 || m.q < 0 || m.p >= models_[a].feature_count || m.q >= models_[b].feature_count) {
-      throw std::invalid_argument("CorrespondenceCollection::add: feature index out of range");
-    }
-    if (forward[m.p] >= 0 || backward[m.q] >= 0) {
-      throw std::invalid_argument("CorrespondenceCollection::add: a node is matched twice");
-    }
-    forward[m.p] = m.q;
-    backward[m.q] = m.p;
-  }
+  std::vector<int> forward, backward;
+  node_maps(pairs, models_[a].feature_count, models_[b].feature_count, forward, backward);
   // A model with no features, or an answer with no pairs, stays "no answer" (nothing to compose).
-  if (pairs.empty()) return;
-  map_[a][b] = std::move(forward);
-  map_[b][a] = std::move(backward);
+  if (pairs.empty() || !needs(a, b)) return;
+  if (slot_[a] >= 0) {
+    from_[slot_[a]][b] = forward;
+    to_[slot_[a]][b] = backward;
+  }
+  if (slot_[b] >= 0) {
+    from_[slot_[b]][a] = std::move(backward);
+    to_[slot_[b]][a] = std::move(forward);
+  }
 }
 
 void CollectionConsistencyOptions::validate() const {
@@ -57,58 +101,40 @@ void CollectionConsistencyOptions::validate() const {
   }
 }
 
-namespace {
-
-// SplitMix64's finaliser: a fixed, well-mixed 64-bit hash (the same on every platform).
-std::uint64_t mix(std::uint64_t x) {
-  x += 0x9e3779b97f4a7c15ULL;
-  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
-  return x ^ (x >> 31);
-}
-
-// The order in which the k-limited stage consults the models for the pair (a, b): the i-th is
-// (start + i x stride) mod n, with stride coprime to n, so n steps visit every model once.
-struct ThirdModelOrder {
-  std::uint64_t start = 0;
-  std::uint64_t stride = 1;
-  std::uint64_t count = 1;
-  ThirdModelOrder(int a, int b, int n) : count(static_cast<std::uint64_t>(std::max(n, 1))) {
-    const std::uint64_t key = mix((static_cast<std::uint64_t>(std::min(a, b)) << 32) |
-                                  static_cast<std::uint32_t>(std::max(a, b)));
-    start = key % count;
-    if (count > 1) {
-      stride = 1 + mix(key) % (count - 1);
-      while (std::gcd(stride, count) != 1) stride = stride % (count - 1) + 1;
-    }
-  }
-  [[nodiscard]] int operator[](std::uint64_t i) const {
-    return static_cast<int>((start + (i % count) * stride) % count);
-  }
-};
-
-}  // namespace
-
-ConsistentAnswer CorrespondenceCollection::consistent(int a, int b,
-                                                      const CollectionConsistencyOptions& options) const {
+ConsistentAnswer CorrespondenceCollection::consistent(int a, int b) const {
   if (a < 0 || b < 0 || a >= model_count() || b >= model_count() || a == b) {
     throw std::invalid_argument("CorrespondenceCollection::consistent: model index out of range");
   }
-  options.validate();
+  if (!needs(a, b)) {
+    throw std::logic_error("CorrespondenceCollection::consistent: the answer of models " +
+                           std::to_string(a) + " and " + std::to_string(b) + " is not kept");
+  }
+  std::vector<MatchedPair> direct;
+  const std::vector<int>& stored = map(a, b);
+  for (int p = 0; p < static_cast<int>(stored.size()); ++p) {
+    if (stored[p] >= 0) direct.push_back({p, stored[p], 1});
+  }
+  return consistent(a, b, direct);
+}
+
+ConsistentAnswer CorrespondenceCollection::consistent(int a, int b,
+                                                      const std::vector<MatchedPair>& direct_pairs) const {
+  if (a < 0 || b < 0 || a >= model_count() || b >= model_count() || a == b) {
+    throw std::invalid_argument("CorrespondenceCollection::consistent: model index out of range");
+  }
   const int np = models_[a].feature_count, nq = models_[b].feature_count;
+  std::vector<int> direct, unused;
+  node_maps(direct_pairs, np, nq, direct, unused);
   std::vector<std::int64_t> support(static_cast<std::size_t>(np) * nq, 0);
   ConsistentAnswer answer;
-  const std::vector<int>& direct = map(a, b);
-  for (int p = 0; p < static_cast<int>(direct.size()); ++p) {
-    if (direct[p] >= 0) support[static_cast<std::size_t>(p) * nq + direct[p]] += options.direct_weight;
+  for (int p = 0; p < np; ++p) {
+    if (direct[p] >= 0) support[static_cast<std::size_t>(p) * nq + direct[p]] += options_.direct_weight;
   }
-  // Every third model in index order, or the first k with answers in the pair's own order.
-  const bool limited = options.max_third_models > 0;
-  const ThirdModelOrder order_of_thirds(a, b, model_count());
-  for (int i = 0; i < model_count(); ++i) {
-    const int c = limited ? order_of_thirds[static_cast<std::uint64_t>(i)] : i;
+  // The third models in their fixed order, at most k of them with answers to both.
+  const int k = options_.max_third_models;
+  for (const int c : thirds_) {
     if (c == a || c == b) continue;
-    if (limited && answer.third_models == options.max_third_models) break;
+    if (k > 0 && answer.third_models == k) break;
     const std::vector<int>& to_c = map(a, c);
     const std::vector<int>& c_to_b = map(c, b);
     if (to_c.empty() || c_to_b.empty()) continue;
@@ -128,7 +154,7 @@ ConsistentAnswer CorrespondenceCollection::consistent(int a, int b,
     for (int q = 0; q < nq; ++q) {
       const bool same_kind = (p < jp) == (q < jq);
       const std::size_t cell = static_cast<std::size_t>(p) * nq + q;
-      if (same_kind && support[cell] >= options.min_support) order.push_back(cell);
+      if (same_kind && support[cell] >= options_.min_support) order.push_back(cell);
     }
   }
   const auto junction_pair = [&](std::size_t cell) {
@@ -145,7 +171,7 @@ ConsistentAnswer CorrespondenceCollection::consistent(int a, int b,
     if (used_p[p] || used_q[q]) continue;
     used_p[p] = used_q[q] = 1;
     answer.pairs.push_back({p, q, support[cell]});
-    if (p < static_cast<int>(direct.size()) && direct[p] == q) ++answer.kept;
+    if (direct[p] == q) ++answer.kept;
   }
   return answer;
 }

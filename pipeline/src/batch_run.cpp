@@ -550,7 +550,10 @@ RunReport write_run_outputs(const RunConfig& config, OutputDir& dir,
       outputs.text = totals.pair_files;
       outputs.entries = pair_pages;
       outputs.on_entry = [&](const eval::CollectionEntry& entry) { db.add_collection_entry(entry); };
-      CollectionStageResult collection = run_collection_stage(config, totals, outputs);
+      std::vector<eval::ModelRecord> records;
+      for (const ModelOutputs& m : models) records.push_back(m.record);
+      const AnswerSource answers = answers_in_memory(totals);
+      CollectionStageResult collection = run_collection_stage(config, records, answers, answers, outputs);
       for (eval::ScoredPair& s : scored) {
         const auto it = collection.counts.find({s.a, s.b});
         if (it != collection.counts.end()) s.by_method[collection_method] = it->second;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdint>
 #include <stdexcept>
 
 #include "evbatch/core/collection_consistency.h"
@@ -11,36 +12,92 @@
 namespace evbatch::pipeline {
 using nlohmann::json;
 
-CollectionStageResult run_collection_stage(const RunConfig& config, const PairTotals& totals,
+namespace {
+
+// FNV-1a of the id, then SplitMix64's finaliser: a model's place in the order of third models,
+// the same on every platform and independent of the other models.
+std::uint64_t order_key(const std::string& id) {
+  std::uint64_t h = 1469598103934665603ULL;
+  for (const unsigned char c : id) h = (h ^ c) * 1099511628211ULL;
+  h += 0x9e3779b97f4a7c15ULL;
+  h = (h ^ (h >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  h = (h ^ (h >> 27)) * 0x94d049bb133111ebULL;
+  return h ^ (h >> 31);
+}
+
+CorrespondenceCollection empty_collection(const RunConfig& config,
+                                          const std::vector<eval::ModelRecord>& models) {
+  std::vector<CollectionModel> collection_models;
+  for (const eval::ModelRecord& m : models) {
+    collection_models.push_back({m.ok ? m.features : 0, m.ok ? m.junctions : 0, order_key(m.id)});
+  }
+  return CorrespondenceCollection(std::move(collection_models), config.collection.consistency);
+}
+
+}  // namespace
+
+AnswerSource answers_in_memory(const PairTotals& totals) {
+  return [&totals](const std::vector<std::string>* /*models*/,
+                   const std::function<void(const PairTotals::Answered&)>& visit) {
+    for (const PairTotals::Answered& r : totals.answered) visit(r);
+  };
+}
+
+std::vector<std::string> collection_third_models(const RunConfig& config,
+                                                 const std::vector<eval::ModelRecord>& models) {
+  const CorrespondenceCollection collection = empty_collection(config, models);
+  std::vector<std::string> ids;
+  for (const int i : collection.third_model_order()) ids.push_back(models.at(i).id);
+  return ids;
+}
+
+CollectionStageResult run_collection_stage(const RunConfig& config,
+                                           const std::vector<eval::ModelRecord>& models,
+                                           const AnswerSource& third_model_answers,
+                                           const AnswerSource& pairs,
                                            const CollectionStageOutputs& outputs) {
   const auto start = std::chrono::steady_clock::now();
   std::map<std::string, int> index;
-  for (const ModelSpec& m : config.models) index.emplace(m.id, static_cast<int>(index.size()));
+  for (const eval::ModelRecord& m : models) index.emplace(m.id, static_cast<int>(index.size()));
   const auto model_index = [&](const std::string& id) {
     const auto it = index.find(id);
     if (it == index.end()) throw std::runtime_error("a pair names model '" + id + "', not in the config");
     return it->second;
   };
-  std::vector<CollectionModel> models(config.models.size());
-  for (const PairTotals::Answered& r : totals.answered) {
-    models[model_index(r.a)] = {r.answer.features_a, r.answer.junctions_a};
-    models[model_index(r.b)] = {r.answer.features_b, r.answer.junctions_b};
-  }
-  CorrespondenceCollection collection(models);
-  for (const PairTotals::Answered& r : totals.answered) {
+  const auto check_counts = [&](const PairTotals::Answered& r) {
+    const eval::ModelRecord& a = models[model_index(r.a)];
+    const eval::ModelRecord& b = models[model_index(r.b)];
+    if (r.answer.features_a != a.features || r.answer.junctions_a != a.junctions ||
+        r.answer.features_b != b.features || r.answer.junctions_b != b.junctions) {
+      throw std::runtime_error("pair " + r.a + "__" + r.b +
+                               ": its feature counts are not its models' records'");
+    }
+  };
+  CorrespondenceCollection collection = empty_collection(config, models);
+  std::vector<std::string> thirds;
+  for (const int i : collection.third_model_order()) thirds.push_back(models[i].id);
+  third_model_answers(&thirds, [&](const PairTotals::Answered& r) {
+    const int a = model_index(r.a), b = model_index(r.b);
+    if (!collection.needs(a, b)) return;
+    check_counts(r);
     try {
-      collection.add(model_index(r.a), model_index(r.b), r.answer.pairs);
+      collection.add(a, b, r.answer.pairs);
     } catch (const std::invalid_argument& e) {
       throw std::runtime_error("pair " + r.a + "__" + r.b + ": " + e.what());
     }
-  }
+  });
 
   CollectionStageResult result;
   // collection.json grows entry by entry: no tree of the whole file is held.
   eval::CollectionFileWriter file(options_to_json(config.collection));
-  for (const PairTotals::Answered& r : totals.answered) {
-    const ConsistentAnswer answer =
-        collection.consistent(model_index(r.a), model_index(r.b), config.collection.consistency);
+  pairs(nullptr, [&](const PairTotals::Answered& r) {
+    check_counts(r);
+    ConsistentAnswer answer;
+    try {
+      answer = collection.consistent(model_index(r.a), model_index(r.b), r.answer.pairs);
+    } catch (const std::invalid_argument& e) {
+      throw std::runtime_error("pair " + r.a + "__" + r.b + ": " + e.what());
+    }
     std::vector<std::pair<int, int>> returned;
     for (const MatchedPair& m : answer.pairs) returned.emplace_back(m.p, m.q);
     // Both answers are 1-1, so they are the same set exactly when every pair of each is kept.
@@ -83,7 +140,7 @@ CollectionStageResult run_collection_stage(const RunConfig& config, const PairTo
       const std::string key = r.a + "|" + r.b;
       result.entries[key] = std::move(entry);
     }
-  }
+  });
   if (outputs.text) result.text = file.finish(result.pairs_changed);
   result.seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

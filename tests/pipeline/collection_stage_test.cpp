@@ -2,6 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <functional>
+#include <string>
+#include <vector>
+
 namespace evbatch::pipeline {
 namespace {
 
@@ -11,6 +16,26 @@ RunConfig seven_models() {
   RunConfig config;
   for (int m = 0; m < 7; ++m) config.models.push_back({"m" + std::to_string(m), "", "", "animal"});
   return config;
+}
+
+// The records of `config`'s models: ok, one junction and three terminals each.
+std::vector<eval::ModelRecord> records(const RunConfig& config) {
+  std::vector<eval::ModelRecord> out;
+  for (const ModelSpec& m : config.models) {
+    eval::ModelRecord r;
+    r.id = m.id;
+    r.ok = true;
+    r.features = 4;
+    r.junctions = 1;
+    out.push_back(r);
+  }
+  return out;
+}
+
+// The collection stage over answers held in memory.
+CollectionStageResult run_stage(const RunConfig& config, const PairTotals& totals) {
+  const AnswerSource answers = answers_in_memory(totals);
+  return run_collection_stage(config, records(config), answers, answers);
 }
 
 PairTotals seven_answers(bool scored = true) {
@@ -32,7 +57,7 @@ PairTotals seven_answers(bool scored = true) {
 }
 
 TEST(CollectionStage, RepairsTheInconsistentPairAndScoresIt) {
-  const CollectionStageResult result = run_collection_stage(seven_models(), seven_answers());
+  const CollectionStageResult result = run_stage(seven_models(), seven_answers());
   EXPECT_EQ(result.pairs, 21);
   EXPECT_EQ(result.pairs_changed, 1);
   const eval::MatchCounts& repaired = result.counts.at({"m0", "m1"});
@@ -64,13 +89,13 @@ TEST(CollectionStage, RepairsTheInconsistentPairAndScoresIt) {
 }
 
 TEST(CollectionStage, AnEmptyCollectionIsStillTheCanonicalText) {
-  const CollectionStageResult result = run_collection_stage(seven_models(), PairTotals{});
+  const CollectionStageResult result = run_stage(seven_models(), PairTotals{});
   EXPECT_EQ(nlohmann::json::parse(result.text).dump(1) + "\n", result.text);
   EXPECT_TRUE(nlohmann::json::parse(result.text).at("pairs").empty());
 }
 
 TEST(CollectionStage, UnscoredPairsGetAnswersButNoCounts) {
-  const CollectionStageResult result = run_collection_stage(seven_models(), seven_answers(false));
+  const CollectionStageResult result = run_stage(seven_models(), seven_answers(false));
   EXPECT_TRUE(result.counts.empty());
   const nlohmann::json file = nlohmann::json::parse(result.text);
   EXPECT_EQ(file.dump(1) + "\n", result.text);
@@ -81,14 +106,78 @@ TEST(CollectionStage, UnscoredPairsGetAnswersButNoCounts) {
 TEST(CollectionStage, AModelMissingFromTheConfigIsAnError) {
   RunConfig config = seven_models();
   config.models.pop_back();
-  EXPECT_THROW((void)run_collection_stage(config, seven_answers()), std::runtime_error);
+  EXPECT_THROW((void)run_stage(config, seven_answers()), std::runtime_error);
   PairTotals broken = seven_answers();
   broken.answered[3].answer.pairs.push_back({0, 1, 1});  // node 0 matched twice
   try {
-    (void)run_collection_stage(seven_models(), broken);
+    (void)run_stage(seven_models(), broken);
     ADD_FAILURE() << "no error";
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("pair m0__m4"), std::string::npos) << e.what();
+  }
+}
+
+TEST(CollectionStage, TheThirdModelsAnswersAreAllItHoldsBesidesEachPairsOwn) {
+  // k = 2 of 12 models: the stage asks the third-model source for the pairs of its k + 2 models
+  // only; a source that gives just those yields the same answers as one that gives every pair.
+  RunConfig config;
+  for (int m = 0; m < 12; ++m) config.models.push_back({"m" + std::to_string(m), "", "", "animal"});
+  config.collection.consistency.max_third_models = 2;
+  config.collection.consistency.min_support = 1;
+  config.collection.consistency.direct_weight = 1;  // two agreeing third models outvote it
+  PairTotals totals;
+  const auto labels = std::make_shared<const std::vector<std::string>>(
+      std::vector<std::string>{"head_junction", "nose", "left_ear", "right_ear"});
+  for (int a = 0; a < 12; ++a) {
+    for (int b = a + 1; b < 12; ++b) {
+      PairTotals::Answered r;
+      r.a = "m" + std::to_string(a);
+      r.b = "m" + std::to_string(b);
+      r.scored = true;
+      r.answer = {{{0, 0, 10}, {1, 1, 9}, {2, 2, 8}, {3, 3, 7}}, 4, 1, 4, 1, labels, labels};
+      if ((a + b) % 3 == 0) r.answer.pairs = {{0, 0, 10}, {1, 1, 9}, {2, 3, 8}, {3, 2, 7}};
+      totals.answered.push_back(r);
+    }
+  }
+  const std::vector<std::string> thirds = collection_third_models(config, records(config));
+  ASSERT_EQ(thirds.size(), 4u);
+  std::vector<std::string> asked_for;
+  int given = 0;
+  const AnswerSource only_thirds = [&](const std::vector<std::string>* models,
+                                       const std::function<void(const PairTotals::Answered&)>& visit) {
+    ASSERT_NE(models, nullptr);
+    asked_for = *models;
+    for (const PairTotals::Answered& r : totals.answered) {
+      const auto in = [&](const std::string& id) {
+        return std::find(models->begin(), models->end(), id) != models->end();
+      };
+      if (in(r.a) || in(r.b)) {
+        visit(r);
+        ++given;
+      }
+    }
+  };
+  const AnswerSource all = answers_in_memory(totals);
+  const CollectionStageResult full = run_collection_stage(config, records(config), all, all);
+  const CollectionStageResult limited = run_collection_stage(config, records(config), only_thirds, all);
+  EXPECT_EQ(asked_for, thirds);
+  EXPECT_LT(given, static_cast<int>(totals.answered.size()));
+  EXPECT_EQ(limited.text, full.text);
+  EXPECT_GT(full.pairs_changed, 0);
+  // Every pair sees at most k third models.
+  for (const nlohmann::json& entry : nlohmann::json::parse(full.text).at("pairs")) {
+    EXPECT_LE(entry.at("composed_paths").get<int>(), 2 * 4) << entry.dump();
+  }
+}
+
+TEST(CollectionStage, AnAnswerWhoseFeatureCountsAreNotItsModelsIsAnError) {
+  PairTotals totals = seven_answers();
+  totals.answered[5].answer.features_b = 5;
+  try {
+    (void)run_stage(seven_models(), totals);
+    ADD_FAILURE() << "no error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("feature counts"), std::string::npos) << e.what();
   }
 }
 

@@ -32,11 +32,11 @@ struct CollectionConsistencyOptions {
   int min_support = 4;
   // k: each pair's support comes from at most this many third models (0: every one). 50: more
   // than any set measured here has (quality grows with k up to all: docs/performance.md,
-  // "Collection stage"), so their figures are those of the full stage. They are
-  // taken in a fixed pseudo-random order per pair (a stride through the models from a start
-  // both drawn from a hash of the two models), skipping those without answers to both, so the
-  // choice is deterministic, the same for (a, b) and (b, a), and costs O(k) per pair: the stage
-  // is O(models^2 x k x features) instead of O(models^3 x features).
+  // "Collection stage"), so their figures are those of the full stage. The third models are the
+  // first k + 2 models of one fixed order of the collection (CollectionModel::order_key), less
+  // the pair's own two and those without answers to both: the same for every pair, so the stage
+  // needs the answers of those k + 2 models only besides each pair's own (O(models x k) answers
+  // held, not O(models^2)) and costs O(models^2 x k x features) instead of O(models^3 x features).
   int max_third_models = 50;
 
   // Throws std::invalid_argument unless direct_weight >= 0, min_support >= 1 and
@@ -48,6 +48,9 @@ struct CollectionConsistencyOptions {
 struct CollectionModel {
   int feature_count = 0;
   int junction_count = 0;
+  // The model's place in the collection's order of third models (ascending key, ties by index):
+  // a hash of its name, so that adding a model to a collection leaves the others' order.
+  std::uint64_t order_key = 0;
 };
 
 struct ConsistentAnswer {
@@ -59,26 +62,43 @@ struct ConsistentAnswer {
 
 class CorrespondenceCollection {
  public:
-  explicit CorrespondenceCollection(std::vector<CollectionModel> models);
-
-  // The answer for models a and b (a != b; either order): (p in a, q in b) pairs, 1-1.
-  // Throws std::invalid_argument on an index out of range, a repeated pair of models, or a
-  // node used twice.
-  void add(int a, int b, const std::vector<MatchedPair>& pairs);
+  // Throws std::invalid_argument on a bad feature or junction count or bad options.
+  explicit CorrespondenceCollection(std::vector<CollectionModel> models,
+                                    const CollectionConsistencyOptions& options = {});
 
   [[nodiscard]] int model_count() const { return static_cast<int>(models_.size()); }
+  [[nodiscard]] const CollectionConsistencyOptions& options() const { return options_; }
+  // The models that may serve as third models, in order: the first k + 2 by order_key, models
+  // without features last (every model when k = 0 or k + 2 >= model_count()).
+  [[nodiscard]] const std::vector<int>& third_model_order() const { return thirds_; }
+  // Whether the answer for models a and b is one a third model gives (a or b is one of
+  // third_model_order()): the only answers add() keeps, besides none.
+  [[nodiscard]] bool needs(int a, int b) const;
+
+  // The answer for models a and b (a != b; either order): (p in a, q in b) pairs, 1-1. Kept when
+  // needs(a, b); checked either way. Throws std::invalid_argument on an index out of range, a
+  // repeated pair of kept answers, or a node used twice.
+  void add(int a, int b, const std::vector<MatchedPair>& pairs);
+  // Whether a non-empty answer for (a, b) is kept.
   [[nodiscard]] bool has(int a, int b) const;
 
-  // The consistent answer for (a, b), a != b, from every stored answer (a pair without a stored
-  // answer of its own still gets one from the composed paths).
-  [[nodiscard]] ConsistentAnswer consistent(int a, int b,
-                                            const CollectionConsistencyOptions& options = {}) const;
+  // The consistent answer for (a, b), a != b, whose own electors-voting answer is `direct`
+  // ((p in a, q in b) pairs, 1-1; empty: none), composed through the third models' kept answers.
+  // Throws std::invalid_argument on an index out of range or a bad direct answer.
+  [[nodiscard]] ConsistentAnswer consistent(int a, int b, const std::vector<MatchedPair>& direct) const;
+  // The same with the kept answer of (a, b) as `direct`; a pair add() does not keep (!needs(a,
+  // b)) is a std::logic_error, since its answer is not here.
+  [[nodiscard]] ConsistentAnswer consistent(int a, int b) const;
 
  private:
-  // map_[a][b][p] = the node of b that a's node p is matched to, or -1 (empty when no answer).
+  // The node of b that a's node p is matched to, by p, or -1; empty when no answer is kept.
   const std::vector<int>& map(int a, int b) const;
   std::vector<CollectionModel> models_;
-  std::vector<std::vector<std::vector<int>>> map_;
+  CollectionConsistencyOptions options_;
+  std::vector<int> thirds_;  // third_model_order()
+  std::vector<int> slot_;    // by model: its position in thirds_, or -1
+  // By slot s of third model t and model x: from_[s][x] maps t's nodes to x's, to_[s][x] x's to t's.
+  std::vector<std::vector<std::vector<int>>> from_, to_;
 };
 
 }  // namespace evbatch

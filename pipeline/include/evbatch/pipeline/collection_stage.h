@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include "evbatch/eval/run_files.h"
 #include "evbatch/eval/score_pair.h"
@@ -40,9 +41,27 @@ struct CollectionStageOutputs {
   std::function<void(const eval::CollectionEntry&)> on_entry;
 };
 
-// `totals.answered` in pair order; models indexed in config order.
+// Reads answered pairs for the collection stage: calls `visit` with each answered pair in pair
+// order; with `models` set, only (at least) with the pairs one of whose models is in it.
+using AnswerSource = std::function<void(const std::vector<std::string>* models,
+                                        const std::function<void(const PairTotals::Answered&)>& visit)>;
+
+// The answers of `totals.answered`, in memory.
+[[nodiscard]] AnswerSource answers_in_memory(const PairTotals& totals);
+
+// The collection's models, config order: their records (features, junctions, ok).
+// `third_model_answers` gives the answers of the third models (core/collection_consistency.h:
+// the first k + 2 of the collection's fixed order, by a hash of the model ids; the stage holds
+// those, O(models x k)), `pairs` the pairs to answer, with their own answers, in pair order
+// (every pair of a run, or a shard's). Throws std::runtime_error on an inconsistent answer.
 [[nodiscard]] CollectionStageResult run_collection_stage(const RunConfig& config,
-                                                         const PairTotals& totals,
+                                                         const std::vector<eval::ModelRecord>& models,
+                                                         const AnswerSource& third_model_answers,
+                                                         const AnswerSource& pairs,
                                                          const CollectionStageOutputs& outputs = {});
+
+// The ids of the third models the stage consults for `models` (config order) under `config`.
+[[nodiscard]] std::vector<std::string> collection_third_models(const RunConfig& config,
+                                                               const std::vector<eval::ModelRecord>& models);
 
 }  // namespace evbatch::pipeline
