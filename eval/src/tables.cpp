@@ -96,8 +96,8 @@ PairIndex index_pairs(const std::vector<ScoredPair>& pairs, const std::set<std::
   return index;
 }
 
-std::vector<Row> class_rows(const std::vector<ScoredPair>& pairs,
-                            const std::vector<std::string>& methods, const std::string& undefined) {
+std::vector<Row> class_rows(const TableFigures& figures, const std::vector<std::string>& methods,
+                            const std::string& undefined) {
   require_distinct(methods, "class_table", "method");
   std::vector<Row> rows;
   const auto add_rows = [&](const std::string& label, const std::map<std::string, PooledCounts>& by_method) {
@@ -108,24 +108,31 @@ std::vector<Row> class_rows(const std::vector<ScoredPair>& pairs,
                             count_cells(pooled.counts, undefined)));
     }
   };
-  for (const auto& [key, counts] : class_counts(pairs)) add_rows(key, counts.methods);
+  for (const auto& [key, counts] : figures.classes()) add_rows(key, counts.methods);
   std::map<std::string, PooledCounts> all;
-  for (const std::string& method : methods) all[method] = pool_counts(pairs, method);
+  for (const std::string& method : methods) all[method] = figures.pooled(method);
   add_rows("all", all);
   return rows;
 }
 
-std::vector<Row> method_rows(const std::vector<ScoredPair>& pairs,
-                             const std::vector<std::string>& methods,
+std::vector<Row> method_rows(const TableFigures& figures, const std::vector<std::string>& methods,
                              const std::string& undefined) {
   require_distinct(methods, "method_table", "method");
   std::vector<Row> rows;
   for (const std::string& method : methods) {
-    const PooledCounts pooled = pool_counts(pairs, method);
+    const PooledCounts pooled = figures.pooled(method);
     rows.push_back(
         concat({method, std::to_string(pooled.pairs)}, count_cells(pooled.counts, undefined)));
   }
   return rows;
+}
+
+// The figures of `pairs`, folded in order.
+TableFigures fold(const std::vector<ScoredPair>& pairs, const std::vector<double>& thresholds = {},
+                  int min_shared = 4) {
+  TableFigures figures(thresholds, min_shared);
+  for (const ScoredPair& pair : pairs) figures.add(pair);
+  return figures;
 }
 
 std::vector<Row> level_rows(const std::vector<LevelStatistics>& levels, const std::string& undefined) {
@@ -152,15 +159,66 @@ std::vector<Row> level_rows(const std::vector<LevelStatistics>& levels, const st
 
 }  // namespace
 
-PooledCounts pool_counts(const std::vector<ScoredPair>& pairs, const std::string& method) {
-  PooledCounts pooled;
-  for (const ScoredPair& pair : pairs) {
-    const auto it = pair.by_method.find(method);
-    if (it == pair.by_method.end()) continue;
+TableFigures::TableFigures(std::vector<double> thresholds, int min_shared)
+    : thresholds_(std::move(thresholds)), min_shared_(min_shared) {}
+
+void TableFigures::add(const ScoredPair& pair) {
+  ClassCounts& c = classes_[class_key(pair.class_a, pair.class_b)];
+  ++c.pairs;
+  for (const auto& [method, counts] : pair.by_method) {
+    PooledCounts& pooled = methods_[method];
     ++pooled.pairs;
-    pooled.counts += it->second;
+    pooled.counts += counts;
+    PooledCounts& in_class = c.methods[method];
+    ++in_class.pairs;
+    in_class.counts += counts;
+    if (counts.returned == 0 && counts.ground_truth >= min_shared_) {
+      empty_[method].push_back(pair.a + "__" + pair.b);
+    }
   }
-  return pooled;
+  for (const auto& [method, list] : pair.rated) {
+    rated_.insert(method);
+    const auto counts = pair.by_method.find(method);
+    if (counts == pair.by_method.end()) continue;
+    Curve& curve = curves_[method];
+    if (!curve.scored) {
+      curve.scored = true;
+      for (const double t : thresholds_) curve.points.push_back({t});
+    }
+    curve.ground_truth += counts->second.ground_truth;
+    for (ConfidencePoint& point : curve.points) {
+      for (const RatedVerdict& r : list) {
+        if (r.confidence < point.threshold) continue;
+        ++point.kept;
+        point.correct += r.verdict == Verdict::kCorrect ? 1 : 0;
+        point.judged += r.verdict == Verdict::kNotJudged ? 0 : 1;
+      }
+    }
+  }
+}
+
+PooledCounts TableFigures::pooled(const std::string& method) const {
+  const auto it = methods_.find(method);
+  return it == methods_.end() ? PooledCounts{} : it->second;
+}
+
+bool TableFigures::rated(const std::string& method) const { return rated_.count(method) > 0; }
+
+std::vector<ConfidencePoint> TableFigures::confidence_curve(const std::string& method) const {
+  const auto it = curves_.find(method);
+  if (it == curves_.end()) return {};
+  std::vector<ConfidencePoint> points = it->second.points;
+  for (ConfidencePoint& point : points) point.ground_truth = it->second.ground_truth;
+  return points;
+}
+
+std::vector<std::string> TableFigures::empty_pairs(const std::string& method) const {
+  const auto it = empty_.find(method);
+  return it == empty_.end() ? std::vector<std::string>{} : it->second;
+}
+
+PooledCounts pool_counts(const std::vector<ScoredPair>& pairs, const std::string& method) {
+  return fold(pairs).pooled(method);
 }
 
 std::string class_key(const std::string& class_a, const std::string& class_b) {
@@ -168,42 +226,61 @@ std::string class_key(const std::string& class_a, const std::string& class_b) {
 }
 
 std::map<std::string, ClassCounts> class_counts(const std::vector<ScoredPair>& pairs) {
-  std::map<std::string, ClassCounts> out;
-  for (const ScoredPair& pair : pairs) {
-    ClassCounts& c = out[class_key(pair.class_a, pair.class_b)];
-    ++c.pairs;
-    for (const auto& [method, counts] : pair.by_method) {
-      PooledCounts& pooled = c.methods[method];
-      ++pooled.pairs;
-      pooled.counts += counts;
-    }
+  return fold(pairs).classes();
+}
+
+PairMatrix::PairMatrix(const std::vector<std::string>& model_ids) {
+  const std::set<std::string> ids(model_ids.begin(), model_ids.end());  // sorted, distinct
+  ids_.assign(ids.begin(), ids.end());
+  cells_.assign(ids_.size() * ids_.size(), std::string());
+  direct_.assign(cells_.size(), 0);
+}
+
+std::size_t PairMatrix::position(const std::string& id) const {
+  const auto it = std::lower_bound(ids_.begin(), ids_.end(), id);
+  if (it == ids_.end() || *it != id) {
+    throw std::invalid_argument("pair_matrix_markdown: model \"" + id + "\" is not in model_ids");
   }
-  return out;
+  return static_cast<std::size_t>(it - ids_.begin());
+}
+
+void PairMatrix::add(const std::string& a, const std::string& b, const MatchCounts& counts) {
+  const std::size_t row = position(a), column = position(b), n = ids_.size();
+  if (direct_[row * n + column]) {
+    throw std::invalid_argument("pair_matrix_markdown: pair (" + a + ", " + b + ") is scored twice");
+  }
+  if (row == column) return;
+  const std::string text = format_ratio(counts.precision()) + "/" + format_ratio(counts.recall());
+  cells_[row * n + column] = text;
+  direct_[row * n + column] = 1;
+  if (!direct_[column * n + row]) cells_[column * n + row] = text;
+}
+
+std::string PairMatrix::markdown() const {
+  Row header = {"model"};
+  header.insert(header.end(), ids_.begin(), ids_.end());
+  std::vector<Row> rows;
+  const std::size_t n = ids_.size();
+  for (std::size_t r = 0; r < n; ++r) {
+    Row row = {ids_[r]};
+    row.insert(row.end(), cells_.begin() + static_cast<std::ptrdiff_t>(r * n),
+               cells_.begin() + static_cast<std::ptrdiff_t>((r + 1) * n));
+    rows.push_back(std::move(row));
+  }
+  return markdown_table(header, rows);
 }
 
 std::string pair_matrix_markdown(const std::vector<ScoredPair>& pairs,
                                  const std::vector<std::string>& model_ids,
                                  const std::string& method) {
-  const std::set<std::string> ids(model_ids.begin(), model_ids.end());  // sorted, distinct
-  const auto index = index_pairs(pairs, ids, "pair_matrix_markdown");
-  const auto cell = [&](const std::string& row, const std::string& column) -> std::string {
-    if (row == column) return "";
-    auto it = index.find({row, column});
-    if (it == index.end()) it = index.find({column, row});
-    if (it == index.end()) return "";
-    const auto counts = it->second->by_method.find(method);
-    if (counts == it->second->by_method.end()) return "";
-    return format_ratio(counts->second.precision()) + "/" + format_ratio(counts->second.recall());
-  };
-  Row header = {"model"};
-  header.insert(header.end(), ids.begin(), ids.end());
-  std::vector<Row> rows;
-  for (const std::string& row_id : ids) {
-    Row row = {row_id};
-    for (const std::string& column_id : ids) row.push_back(cell(row_id, column_id));
-    rows.push_back(std::move(row));
+  const std::set<std::string> ids(model_ids.begin(), model_ids.end());
+  (void)index_pairs(pairs, ids, "pair_matrix_markdown");  // ids known, no pair twice
+  PairMatrix matrix(model_ids);
+  for (const ScoredPair& pair : pairs) {
+    const auto counts = pair.by_method.find(method);
+    if (counts != pair.by_method.end()) matrix.add(pair.a, pair.b, counts->second);
   }
-  return markdown_table(header, rows);
+  return matrix.markdown();
 }
 
 std::string pair_matrix_csv(const std::vector<ScoredPair>& pairs,
@@ -230,16 +307,24 @@ std::string pair_matrix_csv(const std::vector<ScoredPair>& pairs,
   return pair_matrix_csv(pairs, model_ids, std::vector<std::string>{method});
 }
 
+std::string class_table_markdown(const TableFigures& figures, const std::vector<std::string>& methods) {
+  return markdown_table(concat({"classes", "method", "pairs"}, kCountHeaderMarkdown),
+                        class_rows(figures, methods, "-"));
+}
+
+std::string class_table_csv(const TableFigures& figures, const std::vector<std::string>& methods) {
+  return csv_table(concat({"classes", "method", "pairs"}, kCountHeaderCsv),
+                   class_rows(figures, methods, ""));
+}
+
 std::string class_table_markdown(const std::vector<ScoredPair>& pairs,
                                  const std::vector<std::string>& methods) {
-  return markdown_table(concat({"classes", "method", "pairs"}, kCountHeaderMarkdown),
-                        class_rows(pairs, methods, "-"));
+  return class_table_markdown(fold(pairs), methods);
 }
 
 std::string class_table_csv(const std::vector<ScoredPair>& pairs,
                             const std::vector<std::string>& methods) {
-  return csv_table(concat({"classes", "method", "pairs"}, kCountHeaderCsv),
-                   class_rows(pairs, methods, ""));
+  return class_table_csv(fold(pairs), methods);
 }
 
 std::string level_table_markdown(const std::vector<LevelStatistics>& levels) {
@@ -254,15 +339,23 @@ std::string level_table_csv(const std::vector<LevelStatistics>& levels) {
       level_rows(levels, ""));
 }
 
+std::string method_table_markdown(const TableFigures& figures, const std::vector<std::string>& methods) {
+  return markdown_table(concat({"method", "pairs"}, kCountHeaderMarkdown),
+                        method_rows(figures, methods, "-"));
+}
+
+std::string method_table_csv(const TableFigures& figures, const std::vector<std::string>& methods) {
+  return csv_table(concat({"method", "pairs"}, kCountHeaderCsv), method_rows(figures, methods, ""));
+}
+
 std::string method_table_markdown(const std::vector<ScoredPair>& pairs,
                                   const std::vector<std::string>& methods) {
-  return markdown_table(concat({"method", "pairs"}, kCountHeaderMarkdown),
-                        method_rows(pairs, methods, "-"));
+  return method_table_markdown(fold(pairs), methods);
 }
 
 std::string method_table_csv(const std::vector<ScoredPair>& pairs,
                              const std::vector<std::string>& methods) {
-  return csv_table(concat({"method", "pairs"}, kCountHeaderCsv), method_rows(pairs, methods, ""));
+  return method_table_csv(fold(pairs), methods);
 }
 
 std::optional<double> PooledCoverage::share() const {
@@ -342,15 +435,7 @@ std::string search_step_table_csv(const std::map<int, int>& pairs_per_step) {
 
 std::vector<std::string> empty_pairs(const std::vector<ScoredPair>& pairs,
                                      const std::string& method, int min_shared) {
-  std::vector<std::string> out;
-  for (const ScoredPair& pair : pairs) {
-    const auto it = pair.by_method.find(method);
-    if (it == pair.by_method.end()) continue;
-    if (it->second.returned == 0 && it->second.ground_truth >= min_shared) {
-      out.push_back(pair.a + "__" + pair.b);
-    }
-  }
-  return out;
+  return fold(pairs, {}, min_shared).empty_pairs(method);
 }
 
 std::optional<double> ConfidencePoint::precision() const {
@@ -366,89 +451,60 @@ std::optional<double> ConfidencePoint::recall() const {
 std::vector<ConfidencePoint> confidence_curve(const std::vector<ScoredPair>& pairs,
                                               const std::string& method,
                                               const std::vector<double>& thresholds) {
-  long ground_truth = 0;
-  bool rated = false;
-  for (const ScoredPair& pair : pairs) {
-    const auto counts = pair.by_method.find(method);
-    if (counts == pair.by_method.end() || pair.rated.count(method) == 0) continue;
-    ground_truth += counts->second.ground_truth;
-    rated = true;
-  }
-  std::vector<ConfidencePoint> curve;
-  if (!rated) return curve;
-  for (double threshold : thresholds) {
-    ConfidencePoint point;
-    point.threshold = threshold;
-    point.ground_truth = ground_truth;
-    for (const ScoredPair& pair : pairs) {
-      const auto list = pair.rated.find(method);
-      if (list == pair.rated.end() || pair.by_method.count(method) == 0) continue;
-      for (const RatedVerdict& r : list->second) {
-        if (r.confidence < threshold) continue;
-        ++point.kept;
-        point.correct += r.verdict == Verdict::kCorrect ? 1 : 0;
-        point.judged += r.verdict == Verdict::kNotJudged ? 0 : 1;
-      }
-    }
-    curve.push_back(point);
-  }
-  return curve;
+  return fold(pairs, thresholds).confidence_curve(method);
 }
 
 namespace {
-std::vector<std::string> rated_methods(const std::vector<ScoredPair>& pairs,
-                                       const std::vector<std::string>& methods) {
-  std::vector<std::string> out;
-  for (const std::string& method : methods) {
-    for (const ScoredPair& pair : pairs) {
-      if (pair.rated.count(method)) {
-        out.push_back(method);
-        break;
-      }
-    }
-  }
-  return out;
-}
 
-std::pair<Row, std::vector<Row>> confidence_rows(const std::vector<ScoredPair>& pairs,
+std::pair<Row, std::vector<Row>> confidence_rows(const TableFigures& figures,
                                                  const std::vector<std::string>& methods,
-                                                 const std::vector<double>& thresholds,
                                                  const std::string& undefined) {
-  const std::vector<std::string> rated = rated_methods(pairs, methods);
   Row header = {"confidence >="};
   std::vector<std::vector<ConfidencePoint>> curves;
-  for (const std::string& method : rated) {
+  for (const std::string& method : methods) {
+    if (!figures.rated(method)) continue;
     header.push_back(method + " kept");
     header.push_back(method + " precision");
     header.push_back(method + " recall");
-    curves.push_back(confidence_curve(pairs, method, thresholds));
+    curves.push_back(figures.confidence_curve(method));
   }
+  const std::vector<double>& thresholds = figures.thresholds();
   std::vector<Row> rows;
   for (std::size_t t = 0; t < thresholds.size(); ++t) {
     Row row = {format_fixed(thresholds[t], 2)};
     for (const std::vector<ConfidencePoint>& curve : curves) {
-      row.push_back(std::to_string(curve[t].kept));
-      row.push_back(format_ratio(curve[t].precision(), undefined));
-      row.push_back(format_ratio(curve[t].recall(), undefined));
+      const ConfidencePoint point = t < curve.size() ? curve[t] : ConfidencePoint{thresholds[t]};
+      row.push_back(std::to_string(point.kept));
+      row.push_back(format_ratio(point.precision(), undefined));
+      row.push_back(format_ratio(point.recall(), undefined));
     }
     rows.push_back(std::move(row));
   }
   return {header, rows};
 }
+
 }  // namespace
+
+std::string confidence_table_markdown(const TableFigures& figures, const std::vector<std::string>& methods) {
+  const auto [header, rows] = confidence_rows(figures, methods, "-");
+  return markdown_table(header, rows);
+}
+
+std::string confidence_table_csv(const TableFigures& figures, const std::vector<std::string>& methods) {
+  const auto [header, rows] = confidence_rows(figures, methods, "");
+  return csv_table(header, rows);
+}
 
 std::string confidence_table_markdown(const std::vector<ScoredPair>& pairs,
                                       const std::vector<std::string>& methods,
                                       const std::vector<double>& thresholds) {
-  const auto [header, rows] = confidence_rows(pairs, methods, thresholds, "-");
-  return markdown_table(header, rows);
+  return confidence_table_markdown(fold(pairs, thresholds), methods);
 }
 
 std::string confidence_table_csv(const std::vector<ScoredPair>& pairs,
                                  const std::vector<std::string>& methods,
                                  const std::vector<double>& thresholds) {
-  const auto [header, rows] = confidence_rows(pairs, methods, thresholds, "");
-  return csv_table(header, rows);
+  return confidence_table_csv(fold(pairs, thresholds), methods);
 }
 
 }  // namespace evbatch::eval

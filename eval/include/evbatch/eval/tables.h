@@ -5,6 +5,7 @@
 
 #include <map>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -50,6 +51,73 @@ struct ClassCounts {
 // and summary.json's "classes" both read it.
 [[nodiscard]] std::map<std::string, ClassCounts> class_counts(const std::vector<ScoredPair>& pairs);
 
+// One point of a method's precision/recall-by-confidence curve: the pairs with confidence >= t.
+struct ConfidencePoint {
+  double threshold = 0.0;
+  long kept = 0;          // returned pairs kept
+  long correct = 0;
+  long judged = 0;
+  long ground_truth = 0;  // all ground-truth pairs of the pairs the method scored
+  [[nodiscard]] std::optional<double> precision() const;
+  [[nodiscard]] std::optional<double> recall() const;
+};
+
+// The figures of the tables and summary.json folded pair by pair (add): a run's pairs can stream
+// into them (from its results database) instead of being held. The functions below that take a
+// vector of pairs fold it into one of these.
+class TableFigures {
+ public:
+  // Confidence curves at `thresholds` (ascending); empty pairs are those with >= min_shared
+  // ground-truth pairs and nothing returned.
+  explicit TableFigures(std::vector<double> thresholds = {}, int min_shared = 4);
+  void add(const ScoredPair& pair);
+
+  [[nodiscard]] const std::vector<double>& thresholds() const { return thresholds_; }
+  // The pooled counts of `method` over the pairs that have it (zero when none).
+  [[nodiscard]] PooledCounts pooled(const std::string& method) const;
+  // Per class pair (class_key): the pairs and each method's pooled counts.
+  [[nodiscard]] const std::map<std::string, ClassCounts>& classes() const { return classes_; }
+  // Whether any pair rates its returned pairs for `method` (ScoredPair::rated).
+  [[nodiscard]] bool rated(const std::string& method) const;
+  // The method's precision/recall-by-confidence curve at thresholds(); empty unless a pair both
+  // rates and scores it.
+  [[nodiscard]] std::vector<ConfidencePoint> confidence_curve(const std::string& method) const;
+  // The pairs (as "a__b", in the order added) `method` returned nothing for although they share
+  // >= min_shared ground-truth pairs.
+  [[nodiscard]] std::vector<std::string> empty_pairs(const std::string& method) const;
+
+ private:
+  struct Curve {
+    long ground_truth = 0;
+    bool scored = false;  // a pair rates and scores the method
+    std::vector<ConfidencePoint> points;  // by threshold
+  };
+  std::vector<double> thresholds_;
+  int min_shared_ = 4;
+  std::map<std::string, PooledCounts> methods_;
+  std::map<std::string, ClassCounts> classes_;
+  std::set<std::string> rated_;
+  std::map<std::string, Curve> curves_;
+  std::map<std::string, std::vector<std::string>> empty_;
+};
+
+// The per-pair matrix of one method, filled pair by pair (add) and rendered by markdown(): rows
+// and columns are the sorted model ids, cell "P/R". A pair fills cell (a, b) and, when (b, a)
+// was not added itself, the mirror cell. Throws std::invalid_argument for an id not in
+// model_ids or a pair added twice.
+class PairMatrix {
+ public:
+  explicit PairMatrix(const std::vector<std::string>& model_ids);
+  void add(const std::string& a, const std::string& b, const MatchCounts& counts);
+  [[nodiscard]] std::string markdown() const;
+
+ private:
+  [[nodiscard]] std::size_t position(const std::string& id) const;
+  std::vector<std::string> ids_;         // sorted, distinct
+  std::vector<std::string> cells_;       // row-major
+  std::vector<char> direct_;             // the cell was added as (row, column) itself
+};
+
 // Per-pair matrix like the paper's Table 3 for one method: rows and columns are the sorted model
 // ids, cell "P/R" ("0.910/0.850"; "-" for an undefined ratio). A pair fills cell (a, b) and, when
 // (b, a) was not scored itself, the mirror cell (P and R are symmetric). The diagonal and pairs
@@ -74,6 +142,16 @@ struct ClassCounts {
 [[nodiscard]] std::string class_table_markdown(const std::vector<ScoredPair>& pairs,
                                                const std::vector<std::string>& methods);
 [[nodiscard]] std::string class_table_csv(const std::vector<ScoredPair>& pairs,
+                                          const std::vector<std::string>& methods);
+
+// The method and class tables (as above) from folded figures.
+[[nodiscard]] std::string method_table_markdown(const TableFigures& figures,
+                                                const std::vector<std::string>& methods);
+[[nodiscard]] std::string method_table_csv(const TableFigures& figures,
+                                           const std::vector<std::string>& methods);
+[[nodiscard]] std::string class_table_markdown(const TableFigures& figures,
+                                               const std::vector<std::string>& methods);
+[[nodiscard]] std::string class_table_csv(const TableFigures& figures,
                                           const std::vector<std::string>& methods);
 
 // One row per level (sorted) of the search statistics summed over model pairs (paper Tables 1
@@ -113,16 +191,6 @@ struct PooledCoverage {
 [[nodiscard]] std::string coverage_table_markdown(const std::vector<ModelCoverage>& models);
 [[nodiscard]] std::string coverage_table_csv(const std::vector<ModelCoverage>& models);
 
-// One point of a method's precision/recall-by-confidence curve: the pairs with confidence >= t.
-struct ConfidencePoint {
-  double threshold = 0.0;
-  long kept = 0;          // returned pairs kept
-  long correct = 0;
-  long judged = 0;
-  long ground_truth = 0;  // all ground-truth pairs of the pairs the method scored
-  [[nodiscard]] std::optional<double> precision() const;
-  [[nodiscard]] std::optional<double> recall() const;
-};
 // The curve of `method` at each threshold (ascending as given); empty when no pair rates it.
 [[nodiscard]] std::vector<ConfidencePoint> confidence_curve(const std::vector<ScoredPair>& pairs,
                                                             const std::string& method,
@@ -137,6 +205,12 @@ struct ConfidencePoint {
 [[nodiscard]] std::string confidence_table_csv(const std::vector<ScoredPair>& pairs,
                                                const std::vector<std::string>& methods,
                                                const std::vector<double>& thresholds);
+
+// The confidence tables (as above) from folded figures, at their thresholds.
+[[nodiscard]] std::string confidence_table_markdown(const TableFigures& figures,
+                                                    const std::vector<std::string>& methods);
+[[nodiscard]] std::string confidence_table_csv(const TableFigures& figures,
+                                               const std::vector<std::string>& methods);
 
 // Pairs per answering search step (0 = the paper's bounds, then each relaxed step; see
 // core/match_feature_graphs.h): columns step, pairs, share of all pairs.
