@@ -251,7 +251,6 @@ PairExecution execute_pairs(const RunConfig& config, const RunOptions& options,
   const int pair_count = static_cast<int>(pair_indices.size());
   PairExecution run;
   run.models.resize(config.models.size());
-  run.totals.answered.reserve(static_cast<std::size_t>(pair_count));  // no growth slack at the end
 
   // pairs_of[m]: the pairs (positions in pair_indices) that wait for model m.
   std::vector<std::vector<int>> pairs_of(config.models.size());
@@ -346,17 +345,13 @@ PairExecution execute_pairs(const RunConfig& config, const RunOptions& options,
     }
     return outcome;
   }, kPairPriority);
-  // Results reach the database and the totals as they come: the database's content, and so its
-  // final bytes, do not depend on the order, and the totals are sorted at the end. Nothing waits
-  // for an earlier pair (whose model may still be being extracted), so the results in memory are
-  // the totals and the pairs being matched.
+  // Results reach the database as they come: its content, and so its final bytes, do not depend
+  // on the order. Nothing waits for an earlier pair (whose model may still be being extracted),
+  // so the results in memory are the pairs being matched and waiting to be stored.
   tbb::flow::function_node<PairOutcome, tbb::flow::continue_msg> store(graph, serial, [&](PairOutcome o) {
     const int index = pair_indices[o.sequence];
     if (o.stored >= 0) {
       db.keep_pair(o.stored, index);
-      const int sequence = o.sequence;
-      o = db.outcome(index, sequence);
-      o.match_seconds = -1.0;
     } else {
       if (const int old = stored_of(o.a, o.b); old >= 0) db.drop_pair(old);
       if (o.ok) {
@@ -370,7 +365,7 @@ PairExecution execute_pairs(const RunConfig& config, const RunOptions& options,
     // Caught up with the matchers (say, waiting for an extraction): what is written is committed.
     if (pairs_done == pairs_ready.load()) db.flush();
     last_pair_end = std::chrono::steady_clock::now();
-    run.totals.add(std::move(o));
+    run.totals.add(o);
     progress.update(models_done, model_count, pairs_done, pair_count);
     return tbb::flow::continue_msg{};
   });
@@ -394,7 +389,6 @@ PairExecution execute_pairs(const RunConfig& config, const RunOptions& options,
   model_source.activate();
   graph.wait_for_all();
   progress.finish();
-  run.totals.sort_by_sequence();
   if (first_pair_start != std::chrono::steady_clock::time_point{}) {
     run.pairs_stage_wall = std::chrono::duration<double>(last_pair_end - first_pair_start).count();
   }
@@ -411,67 +405,14 @@ std::set<std::string> previous_report_files(const OutputDir& dir) {
   return files;
 }
 
-void PairTotals::add(PairOutcome&& o) {
-  if (!o.ok) {
-    failed_pairs.push_back({std::move(o.a), std::move(o.b), std::move(o.error)});
-    failed_sequence.push_back(o.sequence);
-    return;
-  }
+void PairTotals::add(const PairOutcome& o) {
+  if (!o.ok) return;
   if (o.match_seconds < 0) {
     ++resumed;
   } else {
     match_seconds += o.match_seconds;
   }
   ++matched;
-  answered.push_back({o.sequence, std::move(o.a), std::move(o.b), o.scored, o.truncated, o.electors,
-                      std::move(o.answer)});
-  Answered& entry = answered.back();
-  const auto shared = [&](const std::string& id, std::shared_ptr<const std::vector<std::string>>& l) {
-    auto [it, inserted] = labels.emplace(id, l);
-    if (!inserted && *it->second == *l) l = it->second;
-  };
-  shared(entry.a, entry.answer.labels_a);
-  shared(entry.b, entry.answer.labels_b);
-  electors += o.electors;
-  truncated += o.truncated ? 1 : 0;
-  ++search_steps[o.search_step];
-  if (o.scored) {
-    scored.push_back(std::move(o.scored_pair));
-    scored_sequence.push_back(o.sequence);
-  }
-  for (const LevelStatistics& l : o.levels) {
-    LevelStatistics& total = levels[l.level];
-    total.level = l.level;
-    total += l;
-  }
-}
-
-namespace {
-// Reorders `items` (and `sequence`, beside it) by ascending sequence; sequences are distinct.
-template <typename T>
-void sort_beside(std::vector<T>& items, std::vector<int>& sequence) {
-  std::vector<std::size_t> order(items.size());
-  for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
-  std::sort(order.begin(), order.end(),
-            [&](std::size_t x, std::size_t y) { return sequence[x] < sequence[y]; });
-  std::vector<T> sorted;
-  sorted.reserve(items.size());
-  std::vector<int> sorted_sequence;
-  sorted_sequence.reserve(items.size());
-  for (const std::size_t k : order) {
-    sorted.push_back(std::move(items[k]));
-    sorted_sequence.push_back(sequence[k]);
-  }
-  items = std::move(sorted);
-  sequence = std::move(sorted_sequence);
-}
-}  // namespace
-
-void PairTotals::sort_by_sequence() {
-  std::sort(answered.begin(), answered.end(),
-            [](const Answered& x, const Answered& y) { return x.sequence < y.sequence; });
-  sort_beside(scored, scored_sequence);
-  sort_beside(failed_pairs, failed_sequence);
 }
 
 std::set<std::string> results_db_names() {
@@ -485,7 +426,7 @@ std::string results_db_staging_path(const std::string& out_dir) {
 }
 
 RunReport write_run_outputs(const RunConfig& config, OutputDir& dir,
-                            const std::vector<ModelOutputs>& models, PairTotals& totals,
+                            const std::vector<ModelOutputs>& models, const PairTotals& totals,
                             const RunFigures& figures, ResultsDb& db, bool quiet) {
   Progress progress(quiet);
   RunReport report;
@@ -493,10 +434,12 @@ RunReport write_run_outputs(const RunConfig& config, OutputDir& dir,
   const fs::path summary_path = out_dir / "summary.json";
   report.summary_path = summary_path.string();
   const int model_count = static_cast<int>(models.size());
-  const int pair_count = totals.matched + static_cast<int>(totals.failed_pairs.size());
+  // The pair stage's figures, from the database (whichever run, resume or shard added them).
+  const ResultsDb::PairFigures pair_figures = db.pair_figures();
+  const int pair_count = pair_figures.matched + static_cast<int>(pair_figures.failed_pairs.size());
   report.models = model_count;
   report.pairs = pair_count;
-  report.pairs_matched = totals.matched;
+  report.pairs_matched = pair_figures.matched;
   report.pairs_resumed = totals.resumed;
   report.extractions = figures.extractions;
   report.cache_hits = figures.cache_hits;
@@ -505,7 +448,9 @@ RunReport write_run_outputs(const RunConfig& config, OutputDir& dir,
   // the end (the pair files are already there).
   std::set<std::string> written;
   if (totals.pair_files) {
-    for (const PairTotals::Answered& a : totals.answered) written.insert("pairs/" + pair_file_name(a.a, a.b));
+    db.scan_pairs([&](ResultsDb::ScannedPair& p) {
+      written.insert("pairs/" + pair_file_name(p.pair.a, p.pair.b));
+    });
   }
   {
     std::vector<std::string> ids;
@@ -524,16 +469,17 @@ RunReport write_run_outputs(const RunConfig& config, OutputDir& dir,
   // Per-model records and skeleton exports (deterministic; no timings).
   write_model_exports(out_dir, models, written);
   eval::Summary summary;
+  std::vector<eval::ModelRecord> records;
   for (const ModelOutputs& m : models) {
+    records.push_back(m.record);
     if (m.ok) continue;
     ++report.failed_models;
     summary.failed_models.push_back({m.id, m.failed_stage, m.error});
   }
 
-  // The collection stage: every pair re-chosen from all pairs' answers (deterministic). A
-  // problem there (say, an inconsistent pair file) is reported and leaves the pairwise results.
-  // Gains the collection stage's counts; moved into the report's view at the end.
-  std::vector<eval::ScoredPair>& scored = totals.scored;
+  // The collection stage: every pair re-chosen from the answers in the database (deterministic),
+  // its answers added to it. A problem there (say, an inconsistent pair) is reported and leaves
+  // the pairwise results.
   eval::Method final_method = eval::Method::kElectorsVoting;
   const std::string collection_method = eval::name(eval::Method::kCollectionConsistency);
   double collection_seconds = -1.0;
@@ -544,22 +490,17 @@ RunReport write_run_outputs(const RunConfig& config, OutputDir& dir,
   const bool pair_pages = config.report.enabled && config.report.pair_pages && totals.pair_files;
   if (config.collection.enabled) {
     try {
-      // The database takes each entry as it comes; collection.json is a per-pair file like the
-      // pair files, and the report's pair pages show the entries.
+      // collection.json is a per-pair file like the pair files, and the report's pair pages show
+      // the entries.
       CollectionStageOutputs outputs;
       outputs.text = totals.pair_files;
       outputs.entries = pair_pages;
       outputs.on_entry = [&](const eval::CollectionEntry& entry) { db.add_collection_entry(entry); };
-      std::vector<eval::ModelRecord> records;
-      for (const ModelOutputs& m : models) records.push_back(m.record);
-      const AnswerSource answers = answers_in_memory(totals);
+      const AnswerSource answers = [&](const std::vector<std::string>* ids,
+                                       const std::function<void(const AnsweredPair&)>& visit) {
+        db.scan_answers(ids, visit);
+      };
       CollectionStageResult collection = run_collection_stage(config, records, answers, answers, outputs);
-      for (eval::ScoredPair& s : scored) {
-        const auto it = collection.counts.find({s.a, s.b});
-        if (it != collection.counts.end()) s.by_method[collection_method] = it->second;
-        const auto rated = collection.rated.find({s.a, s.b});
-        if (rated != collection.rated.end()) s.rated[collection_method] = rated->second;
-      }
       if (totals.pair_files) put("collection.json", std::move(collection.text));
       collection_entries = std::move(collection.entries);
       final_method = eval::Method::kCollectionConsistency;
@@ -581,40 +522,67 @@ RunReport write_run_outputs(const RunConfig& config, OutputDir& dir,
   }
   const eval::PooledCoverage pooled_coverage = eval::pool_coverage(coverage);
 
-  // Tables (deterministic).
+  // The figures of the tables, folded from the database's scored pairs in pair order; the
+  // report's list of pairs from the same pass.
   const std::vector<double> thresholds = {0.0, 0.05, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9};
+  eval::TableFigures table_figures(thresholds);
+  std::vector<eval::ReportPair> report_pairs;
+  // pairs.csv, one row per pair and method (about 0.3 kB a pair), is a per-pair file like the
+  // pair files and follows their limit; results.sqlite's pair_count_details holds the same rows.
+  std::vector<eval::ScoredPair> csv_pairs;
+  db.scan_pairs([&](ResultsDb::ScannedPair& p) {
+    if (p.scored) table_figures.add(p.pair);
+    if (config.report.enabled) {
+      eval::ReportPair pair;
+      pair.file = "pairs/" + pair_file_name(p.pair.a, p.pair.b);
+      pair.a = p.pair.a;
+      pair.b = p.pair.b;
+      pair.scored = p.scored;
+      pair.truncated = p.truncated;
+      pair.electors = p.electors;
+      if (p.scored) pair.counts = p.pair.by_method;
+      report_pairs.push_back(std::move(pair));
+    }
+    if (p.scored && totals.pair_files) csv_pairs.push_back(std::move(p.pair));
+  });
+
   std::vector<std::string> ids;
   for (const ModelOutputs& m : models) ids.push_back(m.id);
-  std::vector<std::string> methods = {eval::name(eval::Method::kElectorsVoting)};
-  if (final_method == eval::Method::kCollectionConsistency) methods.insert(methods.begin(), collection_method);
-  if (config.matching.run_best_elector) methods.push_back(eval::name(eval::Method::kBestElector));
-  if (config.matching.run_assignment) methods.push_back(eval::name(eval::Method::kAssignment));
+  std::vector<eval::Method> method_list = {eval::Method::kElectorsVoting};
+  if (final_method == eval::Method::kCollectionConsistency) method_list.insert(method_list.begin(), final_method);
+  if (config.matching.run_best_elector) method_list.push_back(eval::Method::kBestElector);
+  if (config.matching.run_assignment) method_list.push_back(eval::Method::kAssignment);
+  std::vector<std::string> methods;
+  for (const eval::Method m : method_list) methods.push_back(eval::name(m));
   std::vector<LevelStatistics> levels;
-  for (const auto& [level, stats] : totals.levels) levels.push_back(stats);
+  for (const auto& [level, stats] : pair_figures.levels) levels.push_back(stats);
   // Each table is rendered when it is written: the per-pair ones grow with the pairs, so they are
   // not all held at once.
   using Render = std::function<std::string()>;
   std::vector<std::pair<std::string, Render>> table_files = {
-      {"methods.md", [&] { return eval::method_table_markdown(scored, methods); }},
-      {"methods.csv", [&] { return eval::method_table_csv(scored, methods); }},
-      {"classes.md", [&] { return eval::class_table_markdown(scored, methods); }},
-      {"classes.csv", [&] { return eval::class_table_csv(scored, methods); }},
+      {"methods.md", [&] { return eval::method_table_markdown(table_figures, methods); }},
+      {"methods.csv", [&] { return eval::method_table_csv(table_figures, methods); }},
+      {"classes.md", [&] { return eval::class_table_markdown(table_figures, methods); }},
+      {"classes.csv", [&] { return eval::class_table_csv(table_figures, methods); }},
       {"levels.md", [&] { return eval::level_table_markdown(levels); }},
       {"levels.csv", [&] { return eval::level_table_csv(levels); }},
       {"coverage.md", [&] { return eval::coverage_table_markdown(coverage); }},
-      {"confidence.md", [&] { return eval::confidence_table_markdown(scored, methods, thresholds); }},
-      {"confidence.csv", [&] { return eval::confidence_table_csv(scored, methods, thresholds); }},
-      {"search_steps.md", [&] { return eval::search_step_table_markdown(totals.search_steps); }},
-      {"search_steps.csv", [&] { return eval::search_step_table_csv(totals.search_steps); }},
+      {"confidence.md", [&] { return eval::confidence_table_markdown(table_figures, methods); }},
+      {"confidence.csv", [&] { return eval::confidence_table_csv(table_figures, methods); }},
+      {"search_steps.md", [&] { return eval::search_step_table_markdown(pair_figures.search_steps); }},
+      {"search_steps.csv", [&] { return eval::search_step_table_csv(pair_figures.search_steps); }},
       {"coverage.csv", [&] { return eval::coverage_table_csv(coverage); }}};
-  // pairs.csv, one row per pair and method (about 0.3 kB a pair), is a per-pair file like the
-  // pair files and follows their limit; results.sqlite's pair_count_details holds the same rows.
   if (totals.pair_files) {
-    table_files.emplace_back("pairs.csv", [&] { return eval::pair_matrix_csv(scored, ids, methods); });
+    table_files.emplace_back("pairs.csv", [&] { return eval::pair_matrix_csv(csv_pairs, ids, methods); });
   }
-  for (const std::string& method : methods) {
-    table_files.emplace_back("pairs_" + method + ".md",
-                             [&] { return eval::pair_matrix_markdown(scored, ids, method); });
+  for (const eval::Method method : method_list) {
+    table_files.emplace_back(std::string("pairs_") + eval::name(method) + ".md", [&, method] {
+      eval::PairMatrix matrix(ids);
+      db.scan_counts(method, [&](const std::string& a, const std::string& b, const eval::MatchCounts& c) {
+        matrix.add(a, b, c);
+      });
+      return matrix.markdown();
+    });
   }
   {
     std::set<std::string> planned;
@@ -622,45 +590,46 @@ RunReport write_run_outputs(const RunConfig& config, OutputDir& dir,
     dir.record(planned);
   }
   for (const auto& [name, render] : table_files) put("tables/" + name, render());
+  std::vector<eval::ScoredPair>().swap(csv_pairs);
 
   // summary.json last: its presence means the run completed.
   for (const std::string& method : methods) {
-    const eval::PooledCounts pooled = eval::pool_counts(scored, method);
+    const eval::PooledCounts pooled = table_figures.pooled(method);
     eval::MethodSummary& entry = summary.methods[method];
     entry.pooled = {pooled.counts, pooled.pairs};
-    entry.empty_pairs = static_cast<long>(eval::empty_pairs(scored, method).size());
-    for (const eval::ConfidencePoint& point : eval::confidence_curve(scored, method, thresholds)) {
+    entry.empty_pairs = static_cast<long>(table_figures.empty_pairs(method).size());
+    for (const eval::ConfidencePoint& point : table_figures.confidence_curve(method)) {
       entry.confidence_curve.push_back({point.threshold, point.kept, point.precision(), point.recall()});
     }
   }
-  for (const auto& [key, counts] : eval::class_counts(scored)) {
+  for (const auto& [key, counts] : table_figures.classes()) {
     for (const auto& [method, pooled] : counts.methods) {
       summary.classes[key][method] = {pooled.counts, counts.pairs};
     }
   }
-  const eval::PooledCounts main_counts = eval::pool_counts(scored, eval::name(final_method));
+  const eval::PooledCounts main_counts = table_figures.pooled(eval::name(final_method));
   summary.counts = main_counts.counts;
   summary.method = final_method;
   summary.name = config.name;
   summary.scored_pairs = main_counts.pairs;
   summary.pairs = pair_count;
-  summary.pairs_matched = totals.matched;
+  summary.pairs_matched = pair_figures.matched;
   summary.pairs_resumed = totals.resumed;
-  summary.failed_pairs = totals.failed_pairs;
+  summary.failed_pairs = pair_figures.failed_pairs;
   summary.models = model_count;
   // Pairs of the final answer that came back empty although both models share >= 4 landmarks.
-  summary.empty_pairs = eval::empty_pairs(scored, eval::name(final_method));
-  summary.search_steps = totals.search_steps;
+  summary.empty_pairs = table_figures.empty_pairs(eval::name(final_method));
+  summary.search_steps = pair_figures.search_steps;
   summary.coverage = pooled_coverage;
   summary.extractions = figures.extractions;
   summary.cache_hits = figures.cache_hits;
-  summary.electors = totals.electors;
-  summary.truncated_pairs = totals.truncated;
+  summary.electors = pair_figures.electors;
+  summary.truncated_pairs = pair_figures.truncated;
   summary.threads = figures.threads;
   summary.timings_seconds = figures.timings_seconds;
   const double pairs_wall = figures.timings_seconds.value("pairs_stage_wall", 0.0);
   summary.timings_seconds["pairs_per_second"] =
-      pairs_wall > 0 ? json((totals.matched - totals.resumed) / pairs_wall) : json(nullptr);
+      pairs_wall > 0 ? json((pair_figures.matched - totals.resumed) / pairs_wall) : json(nullptr);
   if (collection_seconds >= 0.0) {
     summary.timings_seconds["collection_stage"] = collection_seconds;
     summary.collection_pairs_changed = collection_changed;
@@ -673,8 +642,6 @@ RunReport write_run_outputs(const RunConfig& config, OutputDir& dir,
                      {"outputs", options_to_json(config.outputs)}};
   // results.sqlite: the pairs are in already; the models and the pooled figures complete it.
   {
-    std::vector<eval::ModelRecord> records;
-    for (const ModelOutputs& m : models) records.push_back(m.record);
     db.add_models(records);
     db.add_summary(summary);
     db.finish((out_dir / "results.sqlite").string());
@@ -715,30 +682,7 @@ RunReport write_run_outputs(const RunConfig& config, OutputDir& dir,
         }
       }
       view.collection_pairs = std::move(collection_entries);
-      // The pairs' results move into the view: the tables and the summary are written, so
-      // nothing reads them again, and a run of many models holds one copy at a time.
-      // `scored` is the subsequence of the answered pairs that are scored, in the same order.
-      view.pairs.reserve(totals.answered.size());
-      std::size_t next_scored = 0;
-      for (PairTotals::Answered& a : totals.answered) {
-        eval::ReportPair pair;
-        pair.file = "pairs/" + pair_file_name(a.a, a.b);
-        pair.scored = a.scored;
-        pair.truncated = a.truncated;
-        pair.electors = a.electors;
-        if (a.scored) {
-          eval::ScoredPair& s = scored.at(next_scored++);
-          if (s.a != a.a || s.b != a.b) throw std::logic_error("scored pairs out of order");
-          pair.counts = std::move(s.by_method);
-          s = eval::ScoredPair{};
-        }
-        pair.a = std::move(a.a);
-        pair.b = std::move(a.b);
-        a = PairTotals::Answered{};
-        view.pairs.push_back(std::move(pair));
-      }
-      std::vector<eval::ScoredPair>().swap(scored);
-      std::vector<PairTotals::Answered>().swap(totals.answered);
+      view.pairs = std::move(report_pairs);
       if (totals.pair_files) {
         view.load_pair = [&](const std::string& name) { return read_pair_file((out_dir / name).string()); };
       }
@@ -780,7 +724,7 @@ RunReport write_run_outputs(const RunConfig& config, OutputDir& dir,
     std::snprintf(buffer, sizeof buffer, "%.3f", v.value_or(0.0));
     return v ? std::string(buffer) : std::string("-");
   };
-  progress.log("done: " + std::to_string(totals.matched) + "/" + std::to_string(pair_count) +
+  progress.log("done: " + std::to_string(pair_figures.matched) + "/" + std::to_string(pair_count) +
                " pairs, precision " + show(main_counts.counts.precision()) + ", recall " +
                show(main_counts.counts.recall()) + "; " + std::to_string(report.failed_models) +
                " failed models; " + summary_path.string());
@@ -913,7 +857,7 @@ RunReport run_batch(const RunConfig& config, const RunOptions& options) {
   // (last: it marks the shard done).
   std::set<std::string> written;
   if (pair_files) {
-    for (const PairTotals::Answered& a : run.totals.answered) written.insert("pairs/" + pair_file_name(a.a, a.b));
+    db->scan_pairs([&](ResultsDb::ScannedPair& p) { written.insert("pairs/" + pair_file_name(p.pair.a, p.pair.b)); });
   }
   write_model_exports(out_dir, outputs, written);
   {

@@ -36,10 +36,10 @@ CorrespondenceCollection empty_collection(const RunConfig& config,
 
 }  // namespace
 
-AnswerSource answers_in_memory(const PairTotals& totals) {
-  return [&totals](const std::vector<std::string>* /*models*/,
-                   const std::function<void(const PairTotals::Answered&)>& visit) {
-    for (const PairTotals::Answered& r : totals.answered) visit(r);
+AnswerSource answers_in_memory(const std::vector<AnsweredPair>& answered) {
+  return [&answered](const std::vector<std::string>* /*models*/,
+                     const std::function<void(const AnsweredPair&)>& visit) {
+    for (const AnsweredPair& r : answered) visit(r);
   };
 }
 
@@ -64,7 +64,7 @@ CollectionStageResult run_collection_stage(const RunConfig& config,
     if (it == index.end()) throw std::runtime_error("a pair names model '" + id + "', not in the config");
     return it->second;
   };
-  const auto check_counts = [&](const PairTotals::Answered& r) {
+  const auto check_counts = [&](const AnsweredPair& r) {
     const eval::ModelRecord& a = models[model_index(r.a)];
     const eval::ModelRecord& b = models[model_index(r.b)];
     if (r.answer.features_a != a.features || r.answer.junctions_a != a.junctions ||
@@ -76,7 +76,7 @@ CollectionStageResult run_collection_stage(const RunConfig& config,
   CorrespondenceCollection collection = empty_collection(config, models);
   std::vector<std::string> thirds;
   for (const int i : collection.third_model_order()) thirds.push_back(models[i].id);
-  third_model_answers(&thirds, [&](const PairTotals::Answered& r) {
+  third_model_answers(&thirds, [&](const AnsweredPair& r) {
     const int a = model_index(r.a), b = model_index(r.b);
     if (!collection.needs(a, b)) return;
     check_counts(r);
@@ -90,7 +90,7 @@ CollectionStageResult run_collection_stage(const RunConfig& config,
   CollectionStageResult result;
   // collection.json grows entry by entry: no tree of the whole file is held.
   eval::CollectionFileWriter file(options_to_json(config.collection));
-  pairs(nullptr, [&](const PairTotals::Answered& r) {
+  pairs(nullptr, [&](const AnsweredPair& r) {
     check_counts(r);
     ConsistentAnswer answer;
     try {

@@ -244,27 +244,18 @@ RunReport run_merge(const RunConfig& config, const MergeOptions& options) {
     keep.insert(fs::path(f).filename().string());
   }
   dir.remove_previous(keep);
-  // The pair outcomes in the run's pair order, from the merged database; pair files copied from
-  // the shards one at a time.
+  // The shards' pair files, one at a time, when the run keeps them; everything else is made from
+  // the merged database.
   PairTotals totals;
   totals.pair_files = pair_files;
   for (int index = 0; index < static_cast<int>(pairs.size()); ++index) {
     ResultsDb::StoredPair& p = pairs[index];
-    PairOutcome o;
-    if (p.ok) {
-      o = db.outcome(index, index);
-      if (pair_files) {
-        const fs::path source = fs::path(shard_dir(config.output_dir, shard_of[index], n)) / "pairs" / pair_file_name(p.a, p.b);
-        write_file_atomic((out_dir / "pairs" / pair_file_name(p.a, p.b)).string(), read_file(source.string()));
-      }
-    } else {
-      o.sequence = index;
-      o.a = std::move(p.a);
-      o.b = std::move(p.b);
-      o.error = std::move(p.error);
+    if (p.ok && pair_files) {
+      const fs::path source = fs::path(shard_dir(config.output_dir, shard_of[index], n)) / "pairs" / pair_file_name(p.a, p.b);
+      write_file_atomic((out_dir / "pairs" / pair_file_name(p.a, p.b)).string(), read_file(source.string()));
     }
+    totals.matched += p.ok ? 1 : 0;
     p = ResultsDb::StoredPair{};
-    totals.add(std::move(o));
   }
   figures.timings_seconds = {{"total", std::chrono::duration<double>(std::chrono::steady_clock::now() - merge_start).count()},
                              {"extraction", extraction},

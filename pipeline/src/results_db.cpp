@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cstring>
 #include <filesystem>
+#include <limits>
 #include <map>
 #include <set>
 #include <optional>
@@ -38,15 +39,22 @@ constexpr int kBusyTimeoutMilliseconds = 10000;
 // The tables that hold one pair's rows, keyed by pair_id.
 constexpr std::array<const char*, 4> kPairTables = {"pairs", "matches", "pair_counts", "levels"};
 
-std::string level_columns() {
-  std::string columns = "candidates INTEGER NOT NULL, ";
+// The levels table's figure columns, in LevelStatistics' order after `level`.
+std::vector<std::string> level_column_names() {
+  std::vector<std::string> names = {"candidates"};
   for (int t = 0; t < kPruningTestCount; ++t) {
-    columns += std::string("rejected_") + pruning_test_name(static_cast<PruningTest>(t)) +
-               " INTEGER NOT NULL, ";
+    names.push_back(std::string("rejected_") + pruning_test_name(static_cast<PruningTest>(t)));
   }
-  return columns +
-         "t4_degenerate INTEGER NOT NULL, tree_nodes INTEGER NOT NULL, "
-         "pairs_in_sets INTEGER NOT NULL, correct_pairs INTEGER NOT NULL";
+  for (const char* name : {"t4_degenerate", "tree_nodes", "pairs_in_sets", "correct_pairs"}) names.push_back(name);
+  return names;
+}
+
+std::string level_columns() {
+  std::string columns;
+  for (const std::string& name : level_column_names()) {
+    columns += (columns.empty() ? "" : ", ") + name + " INTEGER NOT NULL";
+  }
+  return columns;
 }
 
 // The schema; every table has a primary key that the run's content fixes (no rowid order), so
@@ -119,12 +127,43 @@ struct ResultsDb::State {
   std::vector<long long> stored_at;           // by position in `stored`: its rows' pair_id now
   std::unordered_map<long long, int> pending;  // pair_id -> position, of the undecided ones
   long long next_aside = -1;                  // vacate(): where the next one goes (below all)
-  // Per model: its feature labels ("" = unlabelled) and junction count, as outcome() reads them.
+  // Per model: its feature labels ("" = unlabelled) and junction count, as the scans read them.
   struct ModelFeatures {
     std::shared_ptr<const std::vector<std::string>> labels;
     int junctions = 0;
   };
   std::map<std::string, ModelFeatures> features_read;
+
+  // A model's features as the database holds them (read once).
+  const ModelFeatures& features_of(const std::string& id) {
+    auto it = features_read.find(id);
+    if (it != features_read.end()) return it->second;
+    sqlite3_stmt* s = statement("SELECT kind, label FROM features WHERE model_id = ? ORDER BY feature");
+    sqlite3_bind_text(s, 1, id.c_str(), static_cast<int>(id.size()), SQLITE_TRANSIENT);
+    std::vector<std::string> labels;
+    ModelFeatures features;
+    while (sqlite3_step(s) == SQLITE_ROW) {
+      const unsigned char* kind = sqlite3_column_text(s, 0);
+      const unsigned char* label = sqlite3_column_text(s, 1);
+      const std::string junction = feature_kind_name(FeatureKind::kJunction);
+      features.junctions += kind != nullptr && junction == reinterpret_cast<const char*>(kind) ? 1 : 0;
+      labels.emplace_back(label != nullptr ? reinterpret_cast<const char*>(label) : "");
+    }
+    sqlite3_reset(s);
+    features.labels = std::make_shared<const std::vector<std::string>>(std::move(labels));
+    return features_read.emplace(id, std::move(features)).first->second;
+  }
+  // The feature counts and labels of an answer of models a and b.
+  void set_models(PairAnswer& answer, const std::string& a, const std::string& b) {
+    const ModelFeatures& fa = features_of(a);
+    const ModelFeatures& fb = features_of(b);
+    answer.labels_a = fa.labels;
+    answer.labels_b = fb.labels;
+    answer.features_a = static_cast<int>(fa.labels->size());
+    answer.features_b = static_cast<int>(fb.labels->size());
+    answer.junctions_a = fa.junctions;
+    answer.junctions_b = fb.junctions;
+  }
 
   ~State() {
     for (auto& [sql, statement] : statements) sqlite3_finalize(statement);
@@ -242,6 +281,20 @@ class Row {
   sqlite3_stmt* s_;
   int at_ = 0;
 };
+
+// A LevelStatistics from the statement's columns from `first` on: level, then the figure columns.
+LevelStatistics read_level(sqlite3_stmt* s, int first) {
+  LevelStatistics l;
+  int column = first;
+  l.level = sqlite3_column_int(s, column++);
+  l.candidates = sqlite3_column_int64(s, column++);
+  for (std::int64_t& r : l.rejected) r = sqlite3_column_int64(s, column++);
+  l.t4_degenerate = sqlite3_column_int64(s, column++);
+  l.tree_nodes = sqlite3_column_int64(s, column++);
+  l.pairs_in_sets = sqlite3_column_int64(s, column++);
+  l.correct_pairs = sqlite3_column_int64(s, column++);
+  return l;
+}
 
 std::string placeholders(int n) {
   std::string out = "(";
@@ -584,104 +637,6 @@ std::vector<ResultsDb::StoredPair> ResultsDb::add_database(const std::string& pa
   return pairs;
 }
 
-PairOutcome ResultsDb::outcome(int index, int sequence) {
-  State& st = *state_;
-  PairOutcome out;
-  out.sequence = sequence;
-  sqlite3_stmt* pair = st.statement(
-      "SELECT a, b, class_a, class_b, scored, electors, truncated, search_step, fingerprint"
-      " FROM pairs WHERE pair_id = ? AND ok = 1");
-  sqlite3_bind_int(pair, 1, index);
-  if (sqlite3_step(pair) != SQLITE_ROW) {
-    throw std::runtime_error(st.path + ": holds no matched pair " + std::to_string(index));
-  }
-  out.a = column_text(pair, 0);
-  out.b = column_text(pair, 1);
-  out.scored_pair.a = out.a;
-  out.scored_pair.b = out.b;
-  out.scored_pair.class_a = column_text(pair, 2);
-  out.scored_pair.class_b = column_text(pair, 3);
-  out.scored = sqlite3_column_int(pair, 4) != 0;
-  out.electors = sqlite3_column_int64(pair, 5);
-  out.truncated = sqlite3_column_int(pair, 6) != 0;
-  out.search_step = sqlite3_column_int(pair, 7);
-  out.fingerprint = column_text(pair, 8);
-  sqlite3_reset(pair);
-
-  auto model = [&](const std::string& id) -> const State::ModelFeatures& {
-    auto it = st.features_read.find(id);
-    if (it != st.features_read.end()) return it->second;
-    sqlite3_stmt* s = st.statement("SELECT kind, label FROM features WHERE model_id = ? ORDER BY feature");
-    sqlite3_bind_text(s, 1, id.c_str(), static_cast<int>(id.size()), SQLITE_TRANSIENT);
-    std::vector<std::string> labels;
-    State::ModelFeatures features;
-    while (sqlite3_step(s) == SQLITE_ROW) {
-      features.junctions += column_text(s, 0) == feature_kind_name(FeatureKind::kJunction) ? 1 : 0;
-      labels.push_back(column_text(s, 1));
-    }
-    sqlite3_reset(s);
-    features.labels = std::make_shared<const std::vector<std::string>>(std::move(labels));
-    return st.features_read.emplace(id, std::move(features)).first->second;
-  };
-  const State::ModelFeatures& a = model(out.a);
-  const State::ModelFeatures& b = model(out.b);
-  out.answer.labels_a = a.labels;
-  out.answer.labels_b = b.labels;
-  out.answer.features_a = static_cast<int>(a.labels->size());
-  out.answer.features_b = static_cast<int>(b.labels->size());
-  out.answer.junctions_a = a.junctions;
-  out.answer.junctions_b = b.junctions;
-
-  sqlite3_stmt* counts = st.statement(
-      "SELECT method_id, correct, judged, returned, ground_truth FROM pair_counts WHERE pair_id = ?");
-  sqlite3_bind_int(counts, 1, index);
-  while (sqlite3_step(counts) == SQLITE_ROW) {
-    const int m = sqlite3_column_int(counts, 0);
-    if (m < 0 || m >= static_cast<int>(eval::kAllMethods.size())) continue;
-    eval::MatchCounts& c = out.scored_pair.by_method[eval::name(static_cast<eval::Method>(m))];
-    c.correct = sqlite3_column_int(counts, 1);
-    c.judged = sqlite3_column_int(counts, 2);
-    c.returned = sqlite3_column_int(counts, 3);
-    c.ground_truth = sqlite3_column_int(counts, 4);
-  }
-  sqlite3_reset(counts);
-
-  sqlite3_stmt* matches = st.statement(
-      "SELECT p, q, votes, confidence, verdict_id FROM matches WHERE pair_id = ? AND method_id = ?"
-      " ORDER BY rank");
-  sqlite3_bind_int(matches, 1, index);
-  sqlite3_bind_int(matches, 2, method_id(eval::Method::kElectorsVoting));
-  std::vector<eval::RatedVerdict>* rated =
-      out.scored ? &out.scored_pair.rated[eval::name(eval::Method::kElectorsVoting)] : nullptr;
-  while (sqlite3_step(matches) == SQLITE_ROW) {
-    out.answer.pairs.push_back({sqlite3_column_int(matches, 0), sqlite3_column_int(matches, 1),
-                                sqlite3_column_int64(matches, 2)});
-    if (rated != nullptr) {
-      rated->push_back({sqlite3_column_double(matches, 3),
-                        static_cast<eval::Verdict>(sqlite3_column_int(matches, 4))});
-    }
-  }
-  sqlite3_reset(matches);
-
-  sqlite3_stmt* levels = st.statement("SELECT * FROM levels WHERE pair_id = ? ORDER BY level");
-  sqlite3_bind_int(levels, 1, index);
-  while (sqlite3_step(levels) == SQLITE_ROW) {
-    LevelStatistics l;
-    int column = 1;
-    l.level = sqlite3_column_int(levels, column++);
-    l.candidates = sqlite3_column_int64(levels, column++);
-    for (std::int64_t& r : l.rejected) r = sqlite3_column_int64(levels, column++);
-    l.t4_degenerate = sqlite3_column_int64(levels, column++);
-    l.tree_nodes = sqlite3_column_int64(levels, column++);
-    l.pairs_in_sets = sqlite3_column_int64(levels, column++);
-    l.correct_pairs = sqlite3_column_int64(levels, column++);
-    out.levels.push_back(l);
-  }
-  sqlite3_reset(levels);
-  out.ok = true;
-  return out;
-}
-
 void ResultsDb::flush() {
   State& st = *state_;
   if (st.in_transaction && std::chrono::steady_clock::now() - st.last_commit >= kFlushInterval) st.commit();
@@ -815,6 +770,174 @@ void ResultsDb::add_summary(const eval::Summary& s) {
     }
   }
   st.commit();
+}
+
+void ResultsDb::scan_pairs(const std::function<void(ScannedPair&)>& visit) {
+  State& st = *state_;
+  // Three cursors in pair id order, merged: the pairs, their counts and their rated matches.
+  sqlite3_stmt* pairs = st.statement(
+      "SELECT pair_id, a, b, class_a, class_b, scored, truncated, electors FROM pairs"
+      " WHERE ok = 1 ORDER BY pair_id");
+  sqlite3_stmt* counts = st.statement(
+      "SELECT pair_id, method_id, correct, judged, returned, ground_truth FROM pair_counts"
+      " ORDER BY pair_id, method_id");
+  sqlite3_stmt* matches = st.statement(
+      "SELECT pair_id, method_id, confidence, verdict_id FROM matches WHERE method_id IN (?, ?)"
+      " ORDER BY pair_id, method_id, rank");
+  sqlite3_bind_int(matches, 1, method_id(eval::Method::kElectorsVoting));
+  sqlite3_bind_int(matches, 2, method_id(eval::Method::kCollectionConsistency));
+  const auto step = [&](sqlite3_stmt* s) {
+    const int code = sqlite3_step(s);
+    if (code != SQLITE_ROW && code != SQLITE_DONE) st.fail(code, "cannot read the pairs");
+    return code == SQLITE_ROW;
+  };
+  const auto method_name = [&](int m) {
+    if (m < 0 || m >= static_cast<int>(eval::kAllMethods.size())) {
+      throw std::runtime_error(st.path + ": unknown method id " + std::to_string(m));
+    }
+    return eval::name(static_cast<eval::Method>(m));
+  };
+  bool more_counts = step(counts), more_matches = step(matches);
+  while (step(pairs)) {
+    ScannedPair p;
+    p.id = sqlite3_column_int(pairs, 0);
+    p.pair.a = column_text(pairs, 1);
+    p.pair.b = column_text(pairs, 2);
+    p.pair.class_a = column_text(pairs, 3);
+    p.pair.class_b = column_text(pairs, 4);
+    p.scored = sqlite3_column_int(pairs, 5) != 0;
+    p.truncated = sqlite3_column_int(pairs, 6) != 0;
+    p.electors = sqlite3_column_int64(pairs, 7);
+    while (more_counts && sqlite3_column_int(counts, 0) < p.id) more_counts = step(counts);
+    while (more_counts && sqlite3_column_int(counts, 0) == p.id) {
+      eval::MatchCounts& c = p.pair.by_method[method_name(sqlite3_column_int(counts, 1))];
+      c.correct = sqlite3_column_int(counts, 2);
+      c.judged = sqlite3_column_int(counts, 3);
+      c.returned = sqlite3_column_int(counts, 4);
+      c.ground_truth = sqlite3_column_int(counts, 5);
+      more_counts = step(counts);
+    }
+    // A scored pair rates the pairs of every rated method it has counts for (none returned: an
+    // empty list).
+    if (p.scored) {
+      for (const eval::Method m : {eval::Method::kElectorsVoting, eval::Method::kCollectionConsistency}) {
+        if (p.pair.by_method.count(eval::name(m))) p.pair.rated[eval::name(m)];
+      }
+    }
+    while (more_matches && sqlite3_column_int(matches, 0) < p.id) more_matches = step(matches);
+    while (more_matches && sqlite3_column_int(matches, 0) == p.id) {
+      const auto rated = p.pair.rated.find(method_name(sqlite3_column_int(matches, 1)));
+      if (rated != p.pair.rated.end()) {
+        rated->second.push_back({sqlite3_column_double(matches, 2),
+                                 static_cast<eval::Verdict>(sqlite3_column_int(matches, 3))});
+      }
+      more_matches = step(matches);
+    }
+    visit(p);
+  }
+  sqlite3_reset(pairs);
+  sqlite3_reset(counts);
+  sqlite3_reset(matches);
+}
+
+void ResultsDb::scan_answers(const std::vector<std::string>* models,
+                             const std::function<void(const AnsweredPair&)>& visit) {
+  State& st = *state_;
+  const std::set<std::string> wanted = models != nullptr ? std::set<std::string>(models->begin(), models->end())
+                                                         : std::set<std::string>{};
+  constexpr int kBatch = 1024;
+  long long after = std::numeric_limits<long long>::min();
+  for (;;) {
+    std::vector<AnsweredPair> batch;
+    sqlite3_stmt* pairs = st.statement(
+        "SELECT pair_id, a, b, scored, truncated, electors FROM pairs WHERE ok = 1 AND pair_id > ?"
+        " ORDER BY pair_id LIMIT ?");
+    sqlite3_bind_int64(pairs, 1, after);
+    sqlite3_bind_int(pairs, 2, kBatch);
+    int rows = 0;
+    for (int code; (code = sqlite3_step(pairs)) != SQLITE_DONE;) {
+      if (code != SQLITE_ROW) st.fail(code, "cannot read the pairs");
+      ++rows;
+      after = sqlite3_column_int64(pairs, 0);
+      AnsweredPair r;
+      r.a = column_text(pairs, 1);
+      r.b = column_text(pairs, 2);
+      if (models != nullptr && wanted.count(r.a) == 0 && wanted.count(r.b) == 0) continue;
+      r.sequence = sqlite3_column_int(pairs, 0);
+      r.scored = sqlite3_column_int(pairs, 3) != 0;
+      r.truncated = sqlite3_column_int(pairs, 4) != 0;
+      r.electors = sqlite3_column_int64(pairs, 5);
+      batch.push_back(std::move(r));
+    }
+    sqlite3_reset(pairs);
+    for (AnsweredPair& r : batch) {
+      sqlite3_stmt* matches = st.statement(
+          "SELECT p, q, votes FROM matches WHERE pair_id = ? AND method_id = ? ORDER BY rank");
+      sqlite3_bind_int(matches, 1, r.sequence);
+      sqlite3_bind_int(matches, 2, method_id(eval::Method::kElectorsVoting));
+      while (sqlite3_step(matches) == SQLITE_ROW) {
+        r.answer.pairs.push_back({sqlite3_column_int(matches, 0), sqlite3_column_int(matches, 1),
+                                  sqlite3_column_int64(matches, 2)});
+      }
+      sqlite3_reset(matches);
+      st.set_models(r.answer, r.a, r.b);
+    }
+    for (const AnsweredPair& r : batch) visit(r);
+    if (rows < kBatch) break;
+  }
+}
+
+void ResultsDb::scan_counts(
+    eval::Method method,
+    const std::function<void(const std::string&, const std::string&, const eval::MatchCounts&)>& visit) {
+  State& st = *state_;
+  sqlite3_stmt* s = st.statement(
+      "SELECT p.a, p.b, c.correct, c.judged, c.returned, c.ground_truth FROM pair_counts c"
+      " JOIN pairs p USING (pair_id) WHERE c.method_id = ? ORDER BY c.pair_id");
+  sqlite3_bind_int(s, 1, method_id(method));
+  for (int code; (code = sqlite3_step(s)) != SQLITE_DONE;) {
+    if (code != SQLITE_ROW) st.fail(code, "cannot read the pair counts");
+    eval::MatchCounts c;
+    c.correct = sqlite3_column_int(s, 2);
+    c.judged = sqlite3_column_int(s, 3);
+    c.returned = sqlite3_column_int(s, 4);
+    c.ground_truth = sqlite3_column_int(s, 5);
+    visit(column_text(s, 0), column_text(s, 1), c);
+  }
+  sqlite3_reset(s);
+}
+
+ResultsDb::PairFigures ResultsDb::pair_figures() {
+  State& st = *state_;
+  PairFigures f;
+  sqlite3_stmt* totals = st.statement(
+      "SELECT COUNT(*), COALESCE(SUM(electors), 0), COALESCE(SUM(truncated), 0) FROM pairs WHERE ok = 1");
+  if (sqlite3_step(totals) == SQLITE_ROW) {
+    f.matched = sqlite3_column_int(totals, 0);
+    f.electors = sqlite3_column_int64(totals, 1);
+    f.truncated = sqlite3_column_int(totals, 2);
+  }
+  sqlite3_reset(totals);
+  sqlite3_stmt* failed = st.statement("SELECT a, b, error FROM pairs WHERE ok = 0 ORDER BY pair_id");
+  while (sqlite3_step(failed) == SQLITE_ROW) {
+    f.failed_pairs.push_back({column_text(failed, 0), column_text(failed, 1), column_text(failed, 2)});
+  }
+  sqlite3_reset(failed);
+  sqlite3_stmt* steps = st.statement(
+      "SELECT search_step, COUNT(*) FROM pairs WHERE ok = 1 GROUP BY search_step ORDER BY search_step");
+  while (sqlite3_step(steps) == SQLITE_ROW) {
+    f.search_steps[sqlite3_column_int(steps, 0)] = sqlite3_column_int(steps, 1);
+  }
+  sqlite3_reset(steps);
+  std::string sums;
+  for (const std::string& name : level_column_names()) sums += ", SUM(" + name + ")";
+  sqlite3_stmt* levels = st.statement("SELECT level" + sums + " FROM levels GROUP BY level ORDER BY level");
+  while (sqlite3_step(levels) == SQLITE_ROW) {
+    const LevelStatistics l = read_level(levels, 0);
+    f.levels[l.level] = l;
+  }
+  sqlite3_reset(levels);
+  return f;
 }
 
 void ResultsDb::finish(const std::string& final_path) {

@@ -33,24 +33,24 @@ std::vector<eval::ModelRecord> records(const RunConfig& config) {
 }
 
 // The collection stage over answers held in memory.
-CollectionStageResult run_stage(const RunConfig& config, const PairTotals& totals) {
+CollectionStageResult run_stage(const RunConfig& config, const std::vector<AnsweredPair>& totals) {
   const AnswerSource answers = answers_in_memory(totals);
   return run_collection_stage(config, records(config), answers, answers);
 }
 
-PairTotals seven_answers(bool scored = true) {
+std::vector<AnsweredPair> seven_answers(bool scored = true) {
   const auto labels = std::make_shared<const std::vector<std::string>>(
       std::vector<std::string>{"head_junction", "nose", "left_ear", "right_ear"});
-  PairTotals totals;
+  std::vector<AnsweredPair> totals;
   for (int a = 0; a < 7; ++a) {
     for (int b = a + 1; b < 7; ++b) {
-      PairTotals::Answered r;
+      AnsweredPair r;
       r.a = "m" + std::to_string(a);
       r.b = "m" + std::to_string(b);
       r.scored = scored;
       r.answer = {{{0, 0, 10}, {1, 1, 9}, {2, 2, 8}, {3, 3, 7}}, 4, 1, 4, 1, labels, labels};
       if (a == 0 && b == 1) r.answer.pairs = {{0, 0, 10}, {1, 1, 9}, {2, 3, 8}, {3, 2, 7}};
-      totals.answered.push_back(r);
+      totals.push_back(r);
     }
   }
   return totals;
@@ -89,7 +89,7 @@ TEST(CollectionStage, RepairsTheInconsistentPairAndScoresIt) {
 }
 
 TEST(CollectionStage, AnEmptyCollectionIsStillTheCanonicalText) {
-  const CollectionStageResult result = run_stage(seven_models(), PairTotals{});
+  const CollectionStageResult result = run_stage(seven_models(), std::vector<AnsweredPair>{});
   EXPECT_EQ(nlohmann::json::parse(result.text).dump(1) + "\n", result.text);
   EXPECT_TRUE(nlohmann::json::parse(result.text).at("pairs").empty());
 }
@@ -107,8 +107,8 @@ TEST(CollectionStage, AModelMissingFromTheConfigIsAnError) {
   RunConfig config = seven_models();
   config.models.pop_back();
   EXPECT_THROW((void)run_stage(config, seven_answers()), std::runtime_error);
-  PairTotals broken = seven_answers();
-  broken.answered[3].answer.pairs.push_back({0, 1, 1});  // node 0 matched twice
+  std::vector<AnsweredPair> broken = seven_answers();
+  broken[3].answer.pairs.push_back({0, 1, 1});  // node 0 matched twice
   try {
     (void)run_stage(seven_models(), broken);
     ADD_FAILURE() << "no error";
@@ -125,18 +125,18 @@ TEST(CollectionStage, TheThirdModelsAnswersAreAllItHoldsBesidesEachPairsOwn) {
   config.collection.consistency.max_third_models = 2;
   config.collection.consistency.min_support = 1;
   config.collection.consistency.direct_weight = 1;  // two agreeing third models outvote it
-  PairTotals totals;
+  std::vector<AnsweredPair> totals;
   const auto labels = std::make_shared<const std::vector<std::string>>(
       std::vector<std::string>{"head_junction", "nose", "left_ear", "right_ear"});
   for (int a = 0; a < 12; ++a) {
     for (int b = a + 1; b < 12; ++b) {
-      PairTotals::Answered r;
+      AnsweredPair r;
       r.a = "m" + std::to_string(a);
       r.b = "m" + std::to_string(b);
       r.scored = true;
       r.answer = {{{0, 0, 10}, {1, 1, 9}, {2, 2, 8}, {3, 3, 7}}, 4, 1, 4, 1, labels, labels};
       if ((a + b) % 3 == 0) r.answer.pairs = {{0, 0, 10}, {1, 1, 9}, {2, 3, 8}, {3, 2, 7}};
-      totals.answered.push_back(r);
+      totals.push_back(r);
     }
   }
   const std::vector<std::string> thirds = collection_third_models(config, records(config));
@@ -144,10 +144,10 @@ TEST(CollectionStage, TheThirdModelsAnswersAreAllItHoldsBesidesEachPairsOwn) {
   std::vector<std::string> asked_for;
   int given = 0;
   const AnswerSource only_thirds = [&](const std::vector<std::string>* models,
-                                       const std::function<void(const PairTotals::Answered&)>& visit) {
+                                       const std::function<void(const AnsweredPair&)>& visit) {
     ASSERT_NE(models, nullptr);
     asked_for = *models;
-    for (const PairTotals::Answered& r : totals.answered) {
+    for (const AnsweredPair& r : totals) {
       const auto in = [&](const std::string& id) {
         return std::find(models->begin(), models->end(), id) != models->end();
       };
@@ -161,7 +161,7 @@ TEST(CollectionStage, TheThirdModelsAnswersAreAllItHoldsBesidesEachPairsOwn) {
   const CollectionStageResult full = run_collection_stage(config, records(config), all, all);
   const CollectionStageResult limited = run_collection_stage(config, records(config), only_thirds, all);
   EXPECT_EQ(asked_for, thirds);
-  EXPECT_LT(given, static_cast<int>(totals.answered.size()));
+  EXPECT_LT(given, static_cast<int>(totals.size()));
   EXPECT_EQ(limited.text, full.text);
   EXPECT_GT(full.pairs_changed, 0);
   // Every pair sees at most k third models.
@@ -171,8 +171,8 @@ TEST(CollectionStage, TheThirdModelsAnswersAreAllItHoldsBesidesEachPairsOwn) {
 }
 
 TEST(CollectionStage, AnAnswerWhoseFeatureCountsAreNotItsModelsIsAnError) {
-  PairTotals totals = seven_answers();
-  totals.answered[5].answer.features_b = 5;
+  std::vector<AnsweredPair> totals = seven_answers();
+  totals[5].answer.features_b = 5;
   try {
     (void)run_stage(seven_models(), totals);
     ADD_FAILURE() << "no error";

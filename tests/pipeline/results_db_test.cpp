@@ -159,61 +159,102 @@ TEST(ResultsDb, TheSameContentGivesTheSameBytesInAnyOrder) {
 }
 
 // What the database gives back of a pair is what its pair file gives.
-TEST(ResultsDb, AnOutcomeReadBackIsThePairFilesOutcome) {
-  const fs::path dir = testing::fresh_test_dir("evbatch-results-db-outcome");
-  ResultsDb db = ResultsDb::create((dir / "results.sqlite.staged").string());
-  add_pairs(db, {0, 1, 2});
-  for (int k = 0; k < 2; ++k) {
-    const PairOutcome expected = pair_outcome(7, test_files()[k]);
-    const PairOutcome read = db.outcome(k, 7);
-    EXPECT_EQ(read.sequence, 7);
-    EXPECT_TRUE(read.ok);
-    EXPECT_EQ(read.a, expected.a);
-    EXPECT_EQ(read.b, expected.b);
-    EXPECT_EQ(read.fingerprint, expected.fingerprint);
-    EXPECT_EQ(read.scored, expected.scored);
-    EXPECT_EQ(read.electors, expected.electors);
-    EXPECT_EQ(read.truncated, expected.truncated);
-    EXPECT_EQ(read.search_step, expected.search_step);
-    EXPECT_EQ(read.scored_pair.class_a, expected.scored_pair.class_a);
-    EXPECT_EQ(read.scored_pair.class_b, expected.scored_pair.class_b);
-    ASSERT_EQ(read.scored_pair.by_method.size(), expected.scored_pair.by_method.size());
-    for (const auto& [method, counts] : expected.scored_pair.by_method) {
-      const eval::MatchCounts& c = read.scored_pair.by_method.at(method);
-      EXPECT_EQ(std::vector<long>({c.correct, c.judged, c.returned, c.ground_truth}),
-                std::vector<long>({counts.correct, counts.judged, counts.returned, counts.ground_truth}))
-          << method;
-    }
-    ASSERT_EQ(read.scored_pair.rated.size(), expected.scored_pair.rated.size());
-    for (const auto& [method, rated] : expected.scored_pair.rated) {
-      const std::vector<eval::RatedVerdict>& r = read.scored_pair.rated.at(method);
-      ASSERT_EQ(r.size(), rated.size());
-      for (std::size_t i = 0; i < r.size(); ++i) {
-        EXPECT_EQ(r[i].confidence, rated[i].confidence);
-        EXPECT_EQ(r[i].verdict, rated[i].verdict);
-      }
-    }
-    ASSERT_EQ(read.answer.pairs.size(), expected.answer.pairs.size());
-    for (std::size_t i = 0; i < read.answer.pairs.size(); ++i) {
-      EXPECT_EQ(read.answer.pairs[i].p, expected.answer.pairs[i].p);
-      EXPECT_EQ(read.answer.pairs[i].q, expected.answer.pairs[i].q);
-      EXPECT_EQ(read.answer.pairs[i].votes, expected.answer.pairs[i].votes);
-    }
-    EXPECT_EQ(read.answer.features_a, expected.answer.features_a);
-    EXPECT_EQ(read.answer.features_b, expected.answer.features_b);
-    EXPECT_EQ(read.answer.junctions_a, expected.answer.junctions_a);
-    EXPECT_EQ(read.answer.junctions_b, expected.answer.junctions_b);
-    EXPECT_EQ(*read.answer.labels_a, *expected.answer.labels_a);
-    EXPECT_EQ(*read.answer.labels_b, *expected.answer.labels_b);
-    ASSERT_EQ(read.levels.size(), expected.levels.size());
-    for (std::size_t i = 0; i < read.levels.size(); ++i) {
-      EXPECT_EQ(read.levels[i].level, expected.levels[i].level);
-      EXPECT_EQ(read.levels[i].candidates, expected.levels[i].candidates);
-      EXPECT_EQ(read.levels[i].rejected, expected.levels[i].rejected);
-      EXPECT_EQ(read.levels[i].tree_nodes, expected.levels[i].tree_nodes);
+// The second model of the ok pair the database holds at `id` ("" when none).
+std::string model_b_of(ResultsDb& db, int id) {
+  std::string b;
+  db.scan_pairs([&](ResultsDb::ScannedPair& p) {
+    if (p.id == id) b = p.pair.b;
+  });
+  return b;
+}
+
+void expect_same_pair(const eval::ScoredPair& read, const eval::ScoredPair& expected) {
+  EXPECT_EQ(read.a, expected.a);
+  EXPECT_EQ(read.b, expected.b);
+  EXPECT_EQ(read.class_a, expected.class_a);
+  EXPECT_EQ(read.class_b, expected.class_b);
+  ASSERT_EQ(read.by_method.size(), expected.by_method.size());
+  for (const auto& [method, counts] : expected.by_method) {
+    const eval::MatchCounts& c = read.by_method.at(method);
+    EXPECT_EQ(std::vector<long>({c.correct, c.judged, c.returned, c.ground_truth}),
+              std::vector<long>({counts.correct, counts.judged, counts.returned, counts.ground_truth}))
+        << method;
+  }
+  ASSERT_EQ(read.rated.size(), expected.rated.size());
+  for (const auto& [method, rated] : expected.rated) {
+    const std::vector<eval::RatedVerdict>& r = read.rated.at(method);
+    ASSERT_EQ(r.size(), rated.size());
+    for (std::size_t i = 0; i < r.size(); ++i) {
+      EXPECT_EQ(r[i].confidence, rated[i].confidence);
+      EXPECT_EQ(r[i].verdict, rated[i].verdict);
     }
   }
-  EXPECT_THROW((void)db.outcome(2, 0), std::runtime_error);  // the failed pair has no outcome
+}
+
+// What the outputs read back from the database is what the pair files hold.
+TEST(ResultsDb, TheScansReadBackThePairFilesResults) {
+  const fs::path dir = testing::fresh_test_dir("evbatch-results-db-scans");
+  ResultsDb db = ResultsDb::create((dir / "results.sqlite.staged").string());
+  add_pairs(db, {2, 1, 0});
+  std::vector<int> scanned;
+  db.scan_pairs([&](ResultsDb::ScannedPair& p) {
+    SCOPED_TRACE(p.id);
+    ASSERT_LT(p.id, 2);  // the failed pair is not an ok pair
+    scanned.push_back(p.id);
+    const PairOutcome expected = pair_outcome(p.id, test_files()[p.id]);
+    EXPECT_EQ(p.scored, expected.scored);
+    EXPECT_EQ(p.electors, expected.electors);
+    EXPECT_EQ(p.truncated, expected.truncated);
+    expect_same_pair(p.pair, expected.scored_pair);
+  });
+  EXPECT_EQ(scanned, (std::vector<int>{0, 1}));
+
+  for (const bool only_c : {false, true}) {
+    SCOPED_TRACE(only_c);
+    const std::vector<std::string> models = {"c"};
+    std::vector<int> answered;
+    db.scan_answers(only_c ? &models : nullptr, [&](const AnsweredPair& r) {
+      answered.push_back(r.sequence);
+      const PairOutcome expected = pair_outcome(r.sequence, test_files()[r.sequence]);
+      EXPECT_EQ(r.a, expected.a);
+      EXPECT_EQ(r.b, expected.b);
+      EXPECT_EQ(r.scored, expected.scored);
+      ASSERT_EQ(r.answer.pairs.size(), expected.answer.pairs.size());
+      for (std::size_t i = 0; i < r.answer.pairs.size(); ++i) {
+        EXPECT_EQ(r.answer.pairs[i].p, expected.answer.pairs[i].p);
+        EXPECT_EQ(r.answer.pairs[i].q, expected.answer.pairs[i].q);
+        EXPECT_EQ(r.answer.pairs[i].votes, expected.answer.pairs[i].votes);
+      }
+      EXPECT_EQ(r.answer.features_a, expected.answer.features_a);
+      EXPECT_EQ(r.answer.features_b, expected.answer.features_b);
+      EXPECT_EQ(r.answer.junctions_a, expected.answer.junctions_a);
+      EXPECT_EQ(r.answer.junctions_b, expected.answer.junctions_b);
+      EXPECT_EQ(*r.answer.labels_a, *expected.answer.labels_a);
+      EXPECT_EQ(*r.answer.labels_b, *expected.answer.labels_b);
+    });
+    const std::vector<int> expected = only_c ? std::vector<int>{1} : std::vector<int>{0, 1};
+    EXPECT_EQ(answered, expected);
+  }
+
+  std::vector<std::pair<std::string, long>> counts;
+  db.scan_counts(eval::Method::kAssignment, [&](const std::string& a, const std::string& b, const eval::MatchCounts& c) {
+    counts.emplace_back(a + "__" + b, c.judged);
+  });
+  const std::vector<std::pair<std::string, long>> expected_counts = {{"a__b", 1}, {"a__c", 1}};
+  EXPECT_EQ(counts, expected_counts);
+
+  const ResultsDb::PairFigures figures = db.pair_figures();
+  EXPECT_EQ(figures.matched, 2);
+  ASSERT_EQ(figures.failed_pairs.size(), 1u);
+  EXPECT_EQ(figures.failed_pairs[0].a, "b");
+  EXPECT_EQ(figures.failed_pairs[0].reason, "model c failed");
+  EXPECT_EQ(figures.electors, test_files()[0].electors + test_files()[1].electors);
+  EXPECT_EQ(figures.truncated, 0);
+  EXPECT_EQ(figures.search_steps, (std::map<int, int>{{0, 2}}));
+  LevelStatistics level_one = test_files()[0].levels[0];
+  level_one += test_files()[1].levels[0];
+  ASSERT_EQ(figures.levels.size(), 1u);
+  EXPECT_EQ(figures.levels.at(1), level_one);
   db.finish((dir / "results.sqlite").string());
   fs::remove_all(dir);
 }
@@ -236,7 +277,7 @@ TEST(ResultsDb, AReopenedDatabaseKeepsWhatIsKept) {
     EXPECT_FALSE(db.stored_pairs()[2].ok);
     EXPECT_EQ(db.stored_pairs()[2].error, "model c failed");
     db.keep_pair(1, 1);
-    EXPECT_EQ(db.outcome(1, 0).b, "c");
+    EXPECT_EQ(model_b_of(db, 1), "c");
     EXPECT_THROW(db.keep_pair(1, 1), std::logic_error);  // decided already
     db.drop_pair(0);
     db.add_pair(0, test_files()[0]);
@@ -254,8 +295,8 @@ TEST(ResultsDb, AReopenedDatabaseKeepsWhatIsKept) {
     db.keep_pair(0, 1);  // a__b into a__c's place
     db.keep_pair(1, 5);  // a__c, moved aside a moment ago
     db.drop_pair(2);
-    EXPECT_EQ(db.outcome(1, 0).b, "b");
-    EXPECT_EQ(db.outcome(5, 0).b, "c");
+    EXPECT_EQ(model_b_of(db, 1), "b");
+    EXPECT_EQ(model_b_of(db, 5), "c");
     db.finish((dir / "again" / "results.sqlite").string());
   }
   EXPECT_EQ(query(dir / "again" / "results.sqlite", "SELECT group_concat(pair_id) FROM pairs"), "1,5");

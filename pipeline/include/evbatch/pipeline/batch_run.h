@@ -93,35 +93,14 @@ struct ModelOutputs {
   std::function<ModelExports()> exports;
 };
 
-// The pair results folded as they come (the store's running totals); sort_by_sequence() puts
-// them in pair order. Every sum is of integers or timings, so the order does not change them.
+// What the pair stage counts as its results come (the results themselves are in results.sqlite,
+// which every output is made from).
 struct PairTotals {
-  std::vector<eval::ScoredPair> scored;
-  struct Answered {
-    int sequence = 0;  // the pair's position in the run's pair list
-    std::string a, b;  // model ids
-    bool scored = false;
-    bool truncated = false;
-    std::int64_t electors = 0;
-    PairAnswer answer;
-  };
-  std::vector<Answered> answered;          // ok pairs, in order: the collection stage's input
-  // Each model's labels, once: the answers of its pairs share them.
-  std::map<std::string, std::shared_ptr<const std::vector<std::string>>> labels;
-  std::map<int, LevelStatistics> levels;  // by level
-  std::vector<eval::Summary::FailedPair> failed_pairs;
-  int matched = 0;
-  int resumed = 0;
+  int matched = 0;             // ok pairs
+  int resumed = 0;             // of those, reused from an earlier run
   double match_seconds = 0.0;  // matching time of the pairs computed (not resumed)
-  std::int64_t electors = 0;
-  int truncated = 0;
-  std::map<int, int> search_steps;  // pairs per answering search step (match_feature_graphs.h)
-  bool pair_files = true;           // the pairs' files are in pairs/ (RunConfig::writes_pair_files)
-  // The sequence of each scored pair and failed pair, beside `scored` and `failed_pairs`.
-  std::vector<int> scored_sequence, failed_sequence;
-  void add(PairOutcome&& outcome);  // outcome.match_seconds < 0 marks a resumed pair
-  // Puts answered, scored and failed_pairs in pair order (by sequence).
-  void sort_by_sequence();
+  bool pair_files = true;      // the pairs' files are in pairs/ (RunConfig::writes_pair_files)
+  void add(const PairOutcome& outcome);  // outcome.match_seconds < 0 marks a resumed pair
 };
 
 // The figures of summary.json that describe the execution, not the results.
@@ -142,12 +121,12 @@ struct RunFigures {
 
 // Writes models.json, skeletons/, tables/, collection.json, results.sqlite, report/ and
 // summary.json (last) into the claimed folder `dir`, listing each file in its marker before
-// writing it; the pair files of `totals` are already there, and `db` (results_db.h) holds every
-// pair. `models` in config order; `totals` is consumed (its pairs move into the report). Returns
-// the counts of a RunReport. Throws DiskFullError when the disk fills up (summary.json is then
-// not written).
+// writing it; the pair files are already there, and `db` (results_db.h) holds every pair: the
+// collection stage, the tables, summary.json and the report are made from it. `models` in config
+// order. Returns the counts of a RunReport. Throws DiskFullError when the disk fills up
+// (summary.json is then not written).
 RunReport write_run_outputs(const RunConfig& config, OutputDir& dir,
-                            const std::vector<ModelOutputs>& models, PairTotals& totals,
+                            const std::vector<ModelOutputs>& models, const PairTotals& totals,
                             const RunFigures& figures, ResultsDb& db, bool quiet);
 
 }  // namespace evbatch::pipeline

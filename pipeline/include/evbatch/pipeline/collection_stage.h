@@ -1,8 +1,8 @@
 #pragma once
 // The collection stage: after all pairs, each pair's correspondence is re-chosen from the whole
 // collection's electors-voting answers (core/collection_consistency.h) and scored like the
-// pairwise methods. Runs in write_run_outputs, so a single run, a resumed run and a merge of
-// shards give the same result.
+// pairwise methods. Runs in write_run_outputs over the run's results database, so a single run,
+// a resumed run and a merge of shards give the same result.
 
 #include <functional>
 #include <map>
@@ -13,7 +13,7 @@
 
 #include "evbatch/eval/run_files.h"
 #include "evbatch/eval/score_pair.h"
-#include "evbatch/pipeline/batch_run.h"
+#include "evbatch/pipeline/pair_stage.h"
 #include "evbatch/pipeline/config.h"
 
 namespace evbatch::pipeline {
@@ -44,10 +44,10 @@ struct CollectionStageOutputs {
 // Reads answered pairs for the collection stage: calls `visit` with each answered pair in pair
 // order; with `models` set, only (at least) with the pairs one of whose models is in it.
 using AnswerSource = std::function<void(const std::vector<std::string>* models,
-                                        const std::function<void(const PairTotals::Answered&)>& visit)>;
+                                        const std::function<void(const AnsweredPair&)>& visit)>;
 
-// The answers of `totals.answered`, in memory.
-[[nodiscard]] AnswerSource answers_in_memory(const PairTotals& totals);
+// The answers of `answered` (in pair order), in memory; it must outlive the source.
+[[nodiscard]] AnswerSource answers_in_memory(const std::vector<AnsweredPair>& answered);
 
 // The collection's models, config order: their records (features, junctions, ok).
 // `third_model_answers` gives the answers of the third models (core/collection_consistency.h:

@@ -22,6 +22,16 @@ struct PairAnswer {
   std::shared_ptr<const std::vector<std::string>> labels_a, labels_b;
 };
 
+// An ok pair's answer as the collection stage reads it.
+struct AnsweredPair {
+  int sequence = 0;  // the pair's position in the run's pair list (its id in results.sqlite)
+  std::string a, b;  // model ids
+  bool scored = false;
+  bool truncated = false;
+  std::int64_t electors = 0;
+  PairAnswer answer;
+};
+
 struct PairOutcome {
   int sequence = 0;           // position in the run's pair list
   std::string a, b;           // model ids, a < b

@@ -10,11 +10,15 @@
 // method_figures, class_figures; views match_details and pair_count_details give matches and
 // counts with names. No timings: those stay in summary.json.
 //
-// A database is also read back: a shard's is copied into the merged one (add_database), and a
-// resumed run continues the staging file its interrupted predecessor left (reopen): the pairs
-// whose inputs did not change are kept (keep_pair), the others dropped, and each kept or copied
-// pair's outcome is read from it (outcome) instead of from a pair file.
+// A database is also read back: a shard's is copied into the merged one (add_database), a
+// resumed run continues the staging file its interrupted predecessor left (reopen: the pairs
+// whose inputs did not change are kept, keep_pair, the others dropped), and the outputs after the
+// pair stage (the collection stage, tables, summary.json, the report) are made from it by the
+// scans below, whether its pairs were matched, kept or copied.
 
+#include <cstdint>
+#include <functional>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -75,9 +79,45 @@ class ResultsDb {
   // database of this schema, or holds a pair this one has.
   std::vector<StoredPair> add_database(const std::string& path);
 
-  // The outcome of ok pair `index` as this database holds it: what pair_outcome() makes of the
-  // pair's file, without the file, at position `sequence`. Throws when there is no such pair.
-  [[nodiscard]] PairOutcome outcome(int index, int sequence);
+  // --- What the outputs read back: the tables, summary.json, the collection stage and the
+  // report are made from the database, one pair at a time, whether its pairs came from this
+  // run, a resumed one or a merge of shards.
+
+  // An ok pair as the tables and the report read it.
+  struct ScannedPair {
+    int id = 0;
+    // Its models and classes, counts per method (scored pairs), and each returned pair's
+    // confidence and verdict for electors voting and the collection stage (scored pairs).
+    eval::ScoredPair pair;
+    bool scored = false;
+    bool truncated = false;
+    std::int64_t electors = 0;
+  };
+  // Calls `visit` with every ok pair by ascending id (the visitor must not write to the
+  // database).
+  void scan_pairs(const std::function<void(ScannedPair&)>& visit);
+
+  // Calls `visit` with every ok pair's answer (electors voting's pairs, the models' feature
+  // counts and labels) by ascending id; with `models` set, only with those one of whose models is
+  // in it. Reads a batch of pairs at a time and holds no statement open while visiting, so the
+  // visitor may add to the database (the collection stage does).
+  void scan_answers(const std::vector<std::string>* models,
+                    const std::function<void(const AnsweredPair&)>& visit);
+
+  // The counts of `method` for each scored pair that has them: visit(a, b, counts), by pair id.
+  void scan_counts(eval::Method method,
+                   const std::function<void(const std::string&, const std::string&, const eval::MatchCounts&)>& visit);
+
+  // The pair stage's figures over every pair the database holds.
+  struct PairFigures {
+    int matched = 0;  // ok pairs
+    std::vector<eval::Summary::FailedPair> failed_pairs;  // by pair id
+    std::map<int, LevelStatistics> levels;                // summed, by level
+    std::map<int, int> search_steps;                      // ok pairs per answering step
+    std::int64_t electors = 0;
+    int truncated = 0;
+  };
+  [[nodiscard]] PairFigures pair_figures();
 
   // Commits, writes the canonical copy to `final_path` (atomically: a temporary and a rename) and
   // removes the staging files. The database is spent.
