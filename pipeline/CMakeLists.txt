@@ -22,6 +22,7 @@ add_library(evbatch_pipeline STATIC
   src/commands/command_common.cpp
   src/commands/batch.cpp
   src/commands/merge.cpp
+  src/commands/collect.cpp
   src/commands/skeleton.cpp
   src/commands/match.cpp
   src/commands/tag.cpp

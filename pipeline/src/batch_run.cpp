@@ -427,7 +427,8 @@ std::string results_db_staging_path(const std::string& out_dir) {
 
 RunReport write_run_outputs(const RunConfig& config, OutputDir& dir,
                             const std::vector<ModelOutputs>& models, const PairTotals& totals,
-                            const RunFigures& figures, ResultsDb& db, bool quiet) {
+                            const RunFigures& figures, ResultsDb& db, bool quiet,
+                            const CollectedAnswers* collected) {
   Progress progress(quiet);
   RunReport report;
   const fs::path out_dir(dir.path());
@@ -488,7 +489,11 @@ RunReport write_run_outputs(const RunConfig& config, OutputDir& dir,
   std::map<std::string, eval::CollectionEntry> collection_entries;
   // Pair pages are made from the pair files, so only a run that writes them has pages.
   const bool pair_pages = config.report.enabled && config.report.pair_pages && totals.pair_files;
-  if (config.collection.enabled) {
+  if (config.collection.enabled && collected != nullptr) {
+    final_method = eval::Method::kCollectionConsistency;
+    collection_seconds = collected->seconds;
+    collection_changed = collected->pairs_changed;
+  } else if (config.collection.enabled) {
     try {
       // collection.json is a per-pair file like the pair files, and the report's pair pages show
       // the entries.

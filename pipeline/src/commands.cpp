@@ -25,12 +25,14 @@ int run_command_line(int argc, char** argv) {
   // Each subcommand's arguments live here, where the parser writes them (commands/<name>.cpp).
   commands::BatchCommand batch;
   commands::MergeCommand merge;
+  commands::CollectCommand collect;
   commands::SkeletonCommand skeleton;
   commands::MatchCommand match;
   commands::TagCommand tag;
   commands::CompatibleCommand compatible;
   commands::add_batch(app, batch);
   commands::add_merge(app, merge, batch);
+  commands::add_collect(app, collect, batch);
   commands::add_skeleton(app, skeleton);
   commands::add_match(app, match);
   commands::add_tag(app, tag);
@@ -48,6 +50,7 @@ int run_command_line(int argc, char** argv) {
     if (*skeleton.app) return commands::run_skeleton(skeleton, executable);
     if (*match.app) return commands::run_match(match, executable);
     if (*merge.app) return commands::run_merge(merge, batch);
+    if (*collect.app) return commands::run_collect(collect, batch);
     return commands::run_batch(batch, executable);
   } catch (const commands::UsageError& e) {
     std::fprintf(stderr, "error: %s\n", e.what());

@@ -1,4 +1,5 @@
-// `evbatch merge`: the N shard results of `--shard K/N` combined into the outputs of one run.
+// `evbatch merge`: the N shard results of `--shard K/N` combined into the outputs of one run, and
+// `evbatch collect`: the collection stage for one shard's pairs, before the merge.
 
 #include <algorithm>
 #include <chrono>
@@ -10,6 +11,8 @@
 #include <stdexcept>
 
 #include "evbatch/pipeline/batch_run.h"
+#include "evbatch/pipeline/collection_stage.h"
+#include "evbatch/pipeline/options_json.h"
 #include "evbatch/pipeline/file_util.h"
 #include "evbatch/pipeline/output_dir.h"
 #include "evbatch/pipeline/run_files.h"
@@ -55,20 +58,10 @@ json read_shard_json(const fs::path& path, const std::string& who) {
   }
 }
 
-}  // namespace
-
-RunReport run_merge(const RunConfig& config, const MergeOptions& options) {
-  const auto merge_start = std::chrono::steady_clock::now();
-  const fs::path out_dir(config.output_dir);
-  const fs::path shards_root = out_dir / "shards";
-  // The folder must be ours and not in use before anything is read or written.
-  OutputDir dir = OutputDir::claim(config.output_dir, {"shards"});
-  const int n = options.shard_count > 0 ? options.shard_count : discover_shard_count(shards_root);
-  const std::string fingerprint = config_fingerprint(config, n);
-  const std::vector<std::pair<int, int>> all_pairs = select_pairs(config);
-  const ShardPlan plan = plan_shards(config, all_pairs, {n});
-
-  // Check every shard before touching the outputs: a missing or foreign shard changes nothing.
+// Every shard's shard.json, checked: present (the shard finished), the manifest of that shard of
+// N, made from `config` (its fingerprint) and with its results.sqlite. Throws naming every missing
+// shard, or the first foreign one.
+std::vector<json> read_manifests(const RunConfig& config, int n, const std::string& fingerprint) {
   std::vector<json> manifests(n);
   std::vector<std::string> missing;
   for (int k = 1; k <= n; ++k) {
@@ -102,6 +95,60 @@ RunReport run_merge(const RunConfig& config, const MergeOptions& options) {
     throw std::runtime_error(text);
   }
 
+  return manifests;
+}
+
+// Each model's record from the first shard that prepared it (its models.json), with that shard,
+// by config index; a model no shard prepared has shard 0.
+std::vector<std::pair<int, eval::ModelRecord>> shard_records(const RunConfig& config, int n, bool quiet) {
+  std::vector<std::pair<int, eval::ModelRecord>> out(config.models.size());
+  std::map<std::string, int> index_of;
+  for (int i = 0; i < static_cast<int>(config.models.size()); ++i) index_of[config.models[i].id] = i;
+  for (int k = 1; k <= n; ++k) {
+    const fs::path records_path = fs::path(shard_dir(config.output_dir, k, n)) / "models.json";
+    std::vector<eval::ModelRecord> records;
+    try {
+      records = read_models_file(records_path.string());
+    } catch (const std::runtime_error& e) {
+      throw std::runtime_error(shard_name(k, n) + ": " + e.what());
+    }
+    for (eval::ModelRecord& record : records) {
+      const auto at = index_of.find(record.id);
+      if (at == index_of.end()) {
+        throw std::runtime_error(shard_name(k, n) + ": " + records_path.string() + ": model '" +
+                                 record.id + "' is not in " + config.source);
+      }
+      auto& [shard, kept] = out[at->second];
+      if (shard != 0) {
+        if (eval::to_json(record) != eval::to_json(kept) && !quiet) {
+          std::fprintf(stderr, "warning: %s: model %s differs from an earlier shard's; using the earlier\n",
+                       shard_name(k, n).c_str(), record.id.c_str());
+        }
+        continue;
+      }
+      shard = k;
+      kept = std::move(record);
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+RunReport run_merge(const RunConfig& config, const MergeOptions& options) {
+  const auto merge_start = std::chrono::steady_clock::now();
+  const fs::path out_dir(config.output_dir);
+  const fs::path shards_root = out_dir / "shards";
+  // The folder must be ours and not in use before anything is read or written.
+  OutputDir dir = OutputDir::claim(config.output_dir, {"shards"});
+  const int n = options.shard_count > 0 ? options.shard_count : discover_shard_count(shards_root);
+  const std::string fingerprint = config_fingerprint(config, n);
+  const std::vector<std::pair<int, int>> all_pairs = select_pairs(config);
+  const ShardPlan plan = plan_shards(config, all_pairs, {n});
+
+  // Check every shard before touching the outputs: a missing or foreign shard changes nothing.
+  const std::vector<json> manifests = read_manifests(config, n, fingerprint);
+
   if (!options.quiet) {
     std::fprintf(stderr, "evbatch merge: %s: %d shards, %zu models, %zu pairs\n", config.name.c_str(), n,
                  config.models.size(), all_pairs.size());
@@ -112,6 +159,22 @@ RunReport run_merge(const RunConfig& config, const MergeOptions& options) {
   dir.record(results_db_names());
   ResultsDb db = ResultsDb::create(results_db_staging_path(config.output_dir));
   const bool pair_files = writes_pair_files(config);
+  // The collection stage's answers that `evbatch collect` added to every shard are used when they
+  // were made with this config's collection options from these shards' pairs (checked below) and
+  // the run writes no pair files (collection.json and the pair pages come from the stage itself).
+  bool collected = config.collection.enabled && !pair_files;
+  std::vector<std::string> collected_from;
+  CollectedAnswers collected_answers;
+  for (const json& m : manifests) {
+    const json* c = m.contains("collection") ? &m.at("collection") : nullptr;
+    if (c == nullptr || c->value("options", json()) != options_to_json(config.collection)) {
+      collected = false;
+      continue;
+    }
+    collected_from.push_back(c->value("inputs", ""));
+    collected_answers.pairs_changed += c->value("pairs_changed", 0);
+    collected_answers.seconds += c->value("seconds", 0.0);
+  }
   std::vector<ResultsDb::StoredPair> pairs(all_pairs.size());
   std::vector<int> shard_of(all_pairs.size(), 0);
   RunFigures figures;
@@ -120,7 +183,7 @@ RunReport run_merge(const RunConfig& config, const MergeOptions& options) {
     const fs::path dir = shard_dir(config.output_dir, k, n);
     std::vector<ResultsDb::StoredPair> held;
     try {
-      held = db.add_database((dir / "results.sqlite").string());
+      held = db.add_database((dir / "results.sqlite").string(), collected);
     } catch (const DiskFullError&) {
       throw;
     } catch (const std::runtime_error& e) {
@@ -167,60 +230,53 @@ RunReport run_merge(const RunConfig& config, const MergeOptions& options) {
     figures.threads = std::max(figures.threads, m.value("threads", 0));
   }
 
+  // Each shard's answers were made from the pairs of all shards: every one must name these.
+  if (collected) {
+    const std::string digest = db.pairs_digest();
+    for (const std::string& inputs : collected_from) collected = collected && inputs == digest;
+    if (!collected) {
+      db.drop_collection_answers();
+      if (!options.quiet) {
+        std::fprintf(stderr, "evbatch merge: the shards' collection answers were made from other "
+                             "shard results; running the collection stage here\n");
+      }
+    }
+  }
+
   // Model outputs: each model from the first shard that prepared it.
+  std::vector<std::pair<int, eval::ModelRecord>> records = shard_records(config, n, options.quiet);
   std::vector<ModelOutputs> models(config.models.size());
   std::vector<char> found(config.models.size(), 0);
-  std::map<std::string, int> index_of;
-  for (int i = 0; i < static_cast<int>(config.models.size()); ++i) index_of[config.models[i].id] = i;
-  for (int k = 1; k <= n; ++k) {
+  for (std::size_t i = 0; i < records.size(); ++i) {
+    auto& [k, record] = records[i];
+    if (k == 0) continue;
     const fs::path dir = shard_dir(config.output_dir, k, n);
-    const fs::path records_path = dir / "models.json";
-    std::vector<eval::ModelRecord> records;
-    try {
-      records = read_models_file(records_path.string());
-    } catch (const std::runtime_error& e) {
-      throw std::runtime_error(shard_name(k, n) + ": " + e.what());
-    }
-    for (eval::ModelRecord& record : records) {
-      const std::string id = record.id;
-      const auto at = index_of.find(id);
-      if (at == index_of.end()) {
-        throw std::runtime_error(shard_name(k, n) + ": " + records_path.string() +
-                                 ": model '" + id + "' is not in " + config.source);
-      }
-      if (found[at->second]) {
-        if (eval::to_json(record) != eval::to_json(models[at->second].record) && !options.quiet) {
-          std::fprintf(stderr, "warning: %s: model %s differs from an earlier shard's; using the earlier\n",
-                       shard_name(k, n).c_str(), id.c_str());
+    const std::string id = record.id;
+    ModelOutputs& out = models[i];
+    out.id = id;
+    out.ok = record.ok;
+    if (out.ok) {
+      const std::string base = (dir / "skeletons" / id).string();
+      // The exports are read when they are written; a missing one stops the merge here, before
+      // any output is touched.
+      for (const auto& [suffix, field] : kModelExportFiles) {
+        std::error_code error;
+        if (!fs::is_regular_file(base + suffix, error)) {
+          throw std::runtime_error(shard_name(k, n) + ": " + base + suffix +
+                                   ": missing (the shard lists model '" + id + "' as prepared)");
         }
-        continue;
       }
-      ModelOutputs& out = models[at->second];
-      out.id = id;
-      out.ok = record.ok;
-      if (out.ok) {
-        const std::string base = (dir / "skeletons" / id).string();
-        // The exports are read when they are written; a missing one stops the merge here,
-        // before any output is touched.
-        for (const auto& [suffix, field] : kModelExportFiles) {
-          std::error_code error;
-          if (!fs::is_regular_file(base + suffix, error)) {
-            throw std::runtime_error(shard_name(k, n) + ": " + base + suffix +
-                                     ": missing (the shard lists model '" + id + "' as prepared)");
-          }
-        }
-        out.exports = [base] {
-          ModelExports exports;
-          for (const auto& [suffix, field] : kModelExportFiles) exports.*field = read_file(base + suffix);
-          return exports;
-        };
-      } else {
-        out.failed_stage = record.stage;
-        out.error = record.reason;
-      }
-      out.record = std::move(record);
-      found[at->second] = 1;
+      out.exports = [base] {
+        ModelExports exports;
+        for (const auto& [suffix, field] : kModelExportFiles) exports.*field = read_file(base + suffix);
+        return exports;
+      };
+    } else {
+      out.failed_stage = record.stage;
+      out.error = record.reason;
     }
+    out.record = std::move(record);
+    found[i] = 1;
   }
   std::vector<ModelOutputs> prepared;  // the models a single run prepares, in config order
   for (const int i : models_to_prepare(config, all_pairs)) {
@@ -263,7 +319,109 @@ RunReport run_merge(const RunConfig& config, const MergeOptions& options) {
                              {"matching", matching},
                              {"pairs_stage_wall", pairs_wall_max},
                              {"shard_total_max", shard_total_max}};
-  return write_run_outputs(config, dir, prepared, totals, figures, db, options.quiet);
+  return write_run_outputs(config, dir, prepared, totals, figures, db, options.quiet,
+                           collected ? &collected_answers : nullptr);
+}
+
+RunReport run_collect(const RunConfig& config, const CollectOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  const int n = options.shard_count, k = options.shard;
+  if (n < 1 || k < 1 || k > n) {
+    throw std::invalid_argument("shard " + std::to_string(k) + " of " + std::to_string(n) + " does not exist");
+  }
+  if (!config.collection.enabled) {
+    throw std::runtime_error("collect: the collection stage is off in " + config.source +
+                             " (collection.enabled)");
+  }
+  const std::string fingerprint = config_fingerprint(config, n);
+  const std::vector<std::pair<int, int>> all_pairs = select_pairs(config);
+  // Every shard must be done: the third models' answers come from all of them.
+  const std::vector<json> manifests = read_manifests(config, n, fingerprint);
+  const fs::path own = shard_dir(config.output_dir, k, n);
+  OutputDir dir = OutputDir::claim(own.string());
+  if (!options.quiet) {
+    std::fprintf(stderr, "evbatch collect: %s: shard %d/%d, %zu pairs\n", config.name.c_str(), k, n,
+                 plan_shards(config, all_pairs, {n}).shards[k - 1].pairs.size());
+  }
+
+  // The models as a single run lists them (the third models are drawn from those).
+  std::vector<std::pair<int, eval::ModelRecord>> by_index = shard_records(config, n, options.quiet);
+  std::vector<eval::ModelRecord> records;
+  for (const int i : models_to_prepare(config, all_pairs)) {
+    if (by_index[i].first == 0) {
+      throw std::runtime_error("no shard holds model '" + config.models[i].id + "'");
+    }
+    records.push_back(by_index[i].second);
+  }
+  std::vector<eval::ModelRecord> own_records;
+  try {
+    own_records = read_models_file((own / "models.json").string());
+  } catch (const std::runtime_error& e) {
+    throw std::runtime_error(shard_name(k, n) + ": " + e.what());
+  }
+
+  // The third models' answers from every shard's database, read one shard at a time; the
+  // digests of all shards' pairs name what the answers were made from.
+  std::vector<std::string> digests;
+  const AnswerSource thirds = [&](const std::vector<std::string>* ids,
+                                  const std::function<void(const AnsweredPair&)>& visit) {
+    digests.clear();
+    for (int j = 1; j <= n; ++j) {
+      const std::string path = (fs::path(shard_dir(config.output_dir, j, n)) / "results.sqlite").string();
+      try {
+        ResultsDb shard = ResultsDb::open_read_only(path);
+        digests.push_back(shard.pairs_digest());
+        shard.scan_answers(ids, visit);
+      } catch (const DiskFullError&) {
+        throw;
+      } catch (const std::runtime_error& e) {
+        throw std::runtime_error(shard_name(j, n) + ": " + e.what());
+      }
+    }
+  };
+  // The shard's own database again, with its pairs' answers added; replaced when complete.
+  dir.record(results_db_names());
+  const std::string staging = results_db_staging_path(own.string());
+  ResultsDb db = ResultsDb::create(staging);
+  try {
+    (void)db.add_database((own / "results.sqlite").string());
+  } catch (const DiskFullError&) {
+    throw;
+  } catch (const std::runtime_error& e) {
+    throw std::runtime_error(shard_name(k, n) + ": " + e.what());
+  }
+  db.add_models(own_records);
+  CollectionStageOutputs outputs;
+  outputs.text = false;
+  outputs.entries = false;
+  outputs.on_entry = [&](const eval::CollectionEntry& entry) { db.add_collection_entry(entry); };
+  const AnswerSource pairs = [&](const std::vector<std::string>* ids,
+                                 const std::function<void(const AnsweredPair&)>& visit) {
+    db.scan_answers(ids, visit);
+  };
+  const CollectionStageResult result = run_collection_stage(config, records, thirds, pairs, outputs);
+  db.finish((own / "results.sqlite").string());
+
+  // shard.json records the answers last: the merge reads it before the database.
+  json manifest = manifests[k - 1];
+  manifest["collection"] = {{"options", options_to_json(config.collection)},
+                            {"inputs", ResultsDb::digest_sum(digests)},
+                            {"pairs", result.pairs},
+                            {"pairs_changed", result.pairs_changed},
+                            {"seconds", result.seconds}};
+  const std::string manifest_path = (own / "shard.json").string();
+  write_file_atomic(manifest_path, manifest.dump(1) + "\n");
+  dir.finish(dir.previous_files());
+  RunReport report;
+  report.pairs = result.pairs;
+  report.summary_path = manifest_path;
+  if (!options.quiet) {
+    std::fprintf(stderr, "done: collect shard %d/%d: %d pairs (%d changed) in %.1f s; %s\n", k, n,
+                 result.pairs, result.pairs_changed,
+                 std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
+                 manifest_path.c_str());
+  }
+  return report;
 }
 
 }  // namespace evbatch::pipeline

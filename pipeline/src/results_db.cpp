@@ -7,6 +7,7 @@
 #include <array>
 #include <cerrno>
 #include <chrono>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <limits>
@@ -592,7 +593,7 @@ void ResultsDb::drop_pair(int stored) {
   delete_pair_rows(st, at);
 }
 
-std::vector<ResultsDb::StoredPair> ResultsDb::add_database(const std::string& path) {
+std::vector<ResultsDb::StoredPair> ResultsDb::add_database(const std::string& path, bool collection_answers) {
   State& st = *state_;
   std::error_code error;
   if (!fs::is_regular_file(path, error)) throw std::runtime_error(path + ": missing");
@@ -620,11 +621,12 @@ std::vector<ResultsDb::StoredPair> ResultsDb::add_database(const std::string& pa
     } catch (const std::runtime_error& e) {
       throw std::runtime_error(path + ": " + e.what());
     }
-    const int collection = method_id(eval::Method::kCollectionConsistency);
+    // -1: no method is left out.
+    const int left_out = collection_answers ? -1 : method_id(eval::Method::kCollectionConsistency);
     st.exec("BEGIN;"
             "INSERT INTO main.pairs SELECT * FROM source.pairs;"
-            "INSERT INTO main.matches SELECT * FROM source.matches WHERE method_id <> " + std::to_string(collection) + ";"
-            "INSERT INTO main.pair_counts SELECT * FROM source.pair_counts WHERE method_id <> " + std::to_string(collection) + ";"
+            "INSERT INTO main.matches SELECT * FROM source.matches WHERE method_id <> " + std::to_string(left_out) + ";"
+            "INSERT INTO main.pair_counts SELECT * FROM source.pair_counts WHERE method_id <> " + std::to_string(left_out) + ";"
             "INSERT INTO main.levels SELECT * FROM source.levels;"
             "INSERT OR IGNORE INTO main.features SELECT * FROM source.features;"
             "COMMIT;");
@@ -635,6 +637,70 @@ std::vector<ResultsDb::StoredPair> ResultsDb::add_database(const std::string& pa
   }
   st.exec("DETACH source");
   return pairs;
+}
+
+void ResultsDb::drop_collection_answers() {
+  State& st = *state_;
+  st.begin();
+  const std::string collection = std::to_string(method_id(eval::Method::kCollectionConsistency));
+  st.exec("DELETE FROM matches WHERE method_id = " + collection + ";"
+          "DELETE FROM pair_counts WHERE method_id = " + collection + ";");
+}
+
+namespace {
+std::string hex64(std::uint64_t v) {
+  char text[17];
+  std::snprintf(text, sizeof text, "%016llx", static_cast<unsigned long long>(v));
+  return text;
+}
+}  // namespace
+
+std::string ResultsDb::pairs_digest() {
+  State& st = *state_;
+  sqlite3_stmt* s = st.statement(
+      "SELECT pair_id, a, b, ok, COALESCE(fingerprint, ''), COALESCE(error, '') FROM pairs");
+  std::uint64_t sum = 0;
+  for (int code; (code = sqlite3_step(s)) != SQLITE_DONE;) {
+    if (code != SQLITE_ROW) st.fail(code, "cannot read the pairs");
+    // FNV-1a over the fields (each ended by a 0 byte), then SplitMix64's finaliser.
+    std::uint64_t h = 1469598103934665603ULL;
+    const auto feed = [&](const std::string& text) {
+      for (const unsigned char c : text) h = (h ^ c) * 1099511628211ULL;
+      h = (h ^ 0u) * 1099511628211ULL;
+    };
+    feed(std::to_string(sqlite3_column_int64(s, 0)));
+    for (int column = 1; column <= 5; ++column) feed(column_text(s, column));
+    h += 0x9e3779b97f4a7c15ULL;
+    h = (h ^ (h >> 30)) * 0xbf58476d1ce4e5b9ULL;
+    h = (h ^ (h >> 27)) * 0x94d049bb133111ebULL;
+    sum += h ^ (h >> 31);
+  }
+  sqlite3_reset(s);
+  return hex64(sum);
+}
+
+std::string ResultsDb::digest_sum(const std::vector<std::string>& digests) {
+  std::uint64_t sum = 0;
+  for (const std::string& d : digests) {
+    if (d.size() != 16 || d.find_first_not_of("0123456789abcdef") != std::string::npos) {
+      throw std::invalid_argument("not a pairs digest: '" + d + "'");
+    }
+    sum += std::stoull(d, nullptr, 16);
+  }
+  return hex64(sum);
+}
+
+ResultsDb ResultsDb::open_read_only(const std::string& path) {
+  std::error_code error;
+  if (!fs::is_regular_file(path, error)) throw std::runtime_error(path + ": missing");
+  auto state = std::make_unique<State>();
+  State& st = *state;
+  st.path = path;
+  const int code = sqlite3_open_v2(path.c_str(), &st.db, SQLITE_OPEN_READONLY, nullptr);
+  if (code != SQLITE_OK) st.fail(code, "cannot open the results database");
+  sqlite3_busy_timeout(st.db, kBusyTimeoutMilliseconds);
+  check_results_db(st, "main", path);
+  return ResultsDb(std::move(state));
 }
 
 void ResultsDb::flush() {

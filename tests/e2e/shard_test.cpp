@@ -150,6 +150,80 @@ TEST(E2eShard, WithoutPairFilesTheMergeReadsTheShardDatabases) {
   EXPECT_NE(r.err.find(damaged.string()), std::string::npos) << r.err;
 }
 
+std::vector<std::string> collect_args(const fs::path& config, const fs::path& out, const std::string& shard) {
+  return {"collect", "--config", config.string(), "--out", out.string(), "--shard", shard, "--quiet"};
+}
+
+// `evbatch collect --shard K/N` runs the collection stage for shard K's pairs once all shards
+// are done; a merge of shards that all ran it takes their answers, and a merge whose shards'
+// answers do not fit (other collection options, a shard run again since, other pairs) runs the
+// stage itself. Either way the merged outputs are the single run's.
+TEST(E2eShard, CollectInTheShardsThenMergeWritesTheSingleRunBytes) {
+  REQUIRE_ZOO(meshes);
+  TempDir dir("shard-collect");
+  const fs::path config = write_config(dir, meshes);
+  json without = read_json(config);
+  without["outputs"] = {{"pair_files_max_models", 2}};
+  write_bytes(config, without.dump(2) + "\n");
+  const fs::path logs = dir / "logs", out = dir / "sharded";
+  expect_ok(run_evbatch(args(config, dir / "single", dir / "cache"), logs), "single run");
+  expect_ok(run_evbatch(args(config, out, dir / "cache", "1/2"), logs), "shard 1/2");
+
+  // Before every shard is done: an error naming the missing one.
+  ProcessResult r = run_evbatch(collect_args(config, out, "1/2"), logs);
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.err.find("shard 2/2"), std::string::npos) << r.err;
+  EXPECT_FALSE(read_json(out / "shards" / "1-of-2" / "shard.json").contains("collection"));
+
+  expect_ok(run_evbatch(args(config, out, dir / "cache", "2/2"), logs), "shard 2/2");
+  int answers = 0;
+  for (const std::string k : {"1", "2"}) {
+    expect_ok(run_evbatch(collect_args(config, out, k + "/2"), logs), "collect " + k + "/2");
+    const fs::path shard = out / "shards" / (k + "-of-2");
+    const json manifest = read_json(shard / "shard.json");
+    ASSERT_TRUE(manifest.contains("collection")) << manifest.dump();
+    EXPECT_EQ(manifest.at("collection").at("pairs").get<int>(),
+              std::stoi(query_db(shard / "results.sqlite", "SELECT COUNT(*) FROM pairs WHERE ok = 1").at(0)));
+    answers += std::stoi(query_db(shard / "results.sqlite",
+                                  "SELECT COUNT(*) FROM pair_count_details WHERE method = 'collection_consistency'").at(0));
+  }
+  EXPECT_GT(answers, 0);
+  r = run_evbatch({"merge", "--config", config.string(), "--out", out.string()}, logs);
+  expect_ok(r, "merge");
+  EXPECT_EQ(r.err.find("running the collection stage here"), std::string::npos) << r.err;
+  expect_merge_equals_single(dir / "single", out);
+
+  // Shard answers made from other pairs (their recorded inputs edited): the merge runs the stage.
+  const fs::path manifest_path = out / "shards" / "1-of-2" / "shard.json";
+  json edited = read_json(manifest_path);
+  edited["collection"]["inputs"] = "0123456789abcdef";
+  write_bytes(manifest_path, edited.dump(1) + "\n");
+  r = run_evbatch({"merge", "--config", config.string(), "--out", out.string()}, logs);
+  expect_ok(r, "merge with foreign answers");
+  EXPECT_NE(r.err.find("running the collection stage here"), std::string::npos) << r.err;
+  expect_merge_equals_single(dir / "single", out);
+
+  // Other collection options than the shards' answers were made with: the stage runs in the
+  // merge with the new options (the shards stay valid: their pairs do not depend on them).
+  json other = without;
+  other["collection"] = {{"direct_weight", 3}, {"min_support", 3}};
+  const fs::path other_config = dir / "other.json";
+  write_bytes(other_config, other.dump(2) + "\n");
+  expect_ok(run_evbatch(args(other_config, dir / "single-other", dir / "cache"), logs), "single run, other options");
+  expect_ok(run_evbatch(merge_args(other_config, out), logs), "merge, other options");
+  expect_merge_equals_single(dir / "single-other", out);
+
+  // A shard run again (its answers gone): the merge runs the stage.
+  expect_ok(run_evbatch(args(config, out, dir / "cache", "2/2"), logs), "shard 2/2 again");
+  EXPECT_FALSE(read_json(out / "shards" / "2-of-2" / "shard.json").contains("collection"));
+  expect_ok(run_evbatch(merge_args(config, out), logs), "merge after a shard ran again");
+  expect_merge_equals_single(dir / "single", out);
+
+  // A bad --shard is a usage error.
+  r = run_evbatch(collect_args(config, out, "3/2"), logs);
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+}
+
 TEST(E2eShard, MissingOrIncompleteShardIsANamedError) {
   REQUIRE_ZOO(meshes);
   TempDir dir("shardmissing");

@@ -30,6 +30,14 @@ struct MergeCommand {
 void add_merge(CLI::App& app, MergeCommand& command, BatchCommand& batch);
 int run_merge(const MergeCommand& command, const BatchCommand& batch);
 
+// evbatch collect --config RUN.json --shard K/N [--out DIR]
+struct CollectCommand {
+  CLI::App* app = nullptr;
+  std::string config, out, shard;
+};
+void add_collect(CLI::App& app, CollectCommand& command, BatchCommand& batch);
+int run_collect(const CollectCommand& command, const BatchCommand& batch);
+
 // evbatch skeleton MESH [--json F] [--obj F] [--config RUN.json] [--cache DIR | --no-cache]
 struct SkeletonCommand {
   CLI::App* app = nullptr;

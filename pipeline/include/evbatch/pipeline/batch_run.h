@@ -43,6 +43,18 @@ struct MergeOptions {
   bool quiet = false;   // no progress, only errors
 };
 
+struct CollectOptions {
+  int shard = 0;        // K of `--shard K/N` (1..N)
+  int shard_count = 0;  // N
+  bool quiet = false;   // no progress, only errors
+};
+
+// The collection stage's answers that `evbatch collect` made in the shards, as a merge counts them.
+struct CollectedAnswers {
+  int pairs_changed = 0;  // summed over the shards
+  double seconds = 0.0;   // the shards' stage times, summed
+};
+
 // shard.json's version: a shard's manifest (its models and timings; its pairs are in its
 // results.sqlite).
 inline constexpr int kShardManifestVersion = 2;
@@ -64,6 +76,13 @@ struct RunReport {
 // Combines <output_dir>/shards/K-of-N (K = 1..N) into <output_dir>. Throws std::runtime_error
 // naming the shard (and file) when a shard is missing, incomplete, or made from another config.
 [[nodiscard]] RunReport run_merge(const RunConfig& config, const MergeOptions& options);
+
+// `evbatch collect --shard K/N`: once every shard of N has run, the collection stage for shard
+// K's pairs, from the third models' answers in all shards' databases; its answers go into shard
+// K's results.sqlite and shard.json records them, so that a merge of shards that all ran it does
+// not run the stage itself (docs/cluster.md). Throws std::runtime_error naming the shard and
+// file when a shard is missing, unfinished or foreign.
+RunReport run_collect(const RunConfig& config, const CollectOptions& options);
 
 // --- The final output writing shared by the single run and the merge. ---
 
@@ -124,9 +143,11 @@ struct RunFigures {
 // writing it; the pair files are already there, and `db` (results_db.h) holds every pair: the
 // collection stage, the tables, summary.json and the report are made from it. `models` in config
 // order. Returns the counts of a RunReport. Throws DiskFullError when the disk fills up
-// (summary.json is then not written).
+// (summary.json is then not written). With `collected`, `db` holds the collection stage's answers
+// already (a merge of shards that ran `evbatch collect`) and the stage does not run again.
 RunReport write_run_outputs(const RunConfig& config, OutputDir& dir,
                             const std::vector<ModelOutputs>& models, const PairTotals& totals,
-                            const RunFigures& figures, ResultsDb& db, bool quiet);
+                            const RunFigures& figures, ResultsDb& db, bool quiet,
+                            const CollectedAnswers* collected = nullptr);
 
 }  // namespace evbatch::pipeline

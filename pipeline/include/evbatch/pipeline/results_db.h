@@ -43,6 +43,9 @@ class ResultsDb {
   // finish() drops it; one in the way of a pair id the run adds or keeps moves aside. Throws
   // std::runtime_error naming the file when it is not an intact results database of this schema.
   static ResultsDb reopen(const std::string& staging_path, const std::string& previous_final);
+  // Opens a finished results database (a shard's) to read it: the scans only. Throws
+  // std::runtime_error naming the file when it is not an intact results database of this schema.
+  static ResultsDb open_read_only(const std::string& path);
   ResultsDb(ResultsDb&&) noexcept;
   ResultsDb& operator=(ResultsDb&&) noexcept;
   ~ResultsDb();
@@ -75,9 +78,18 @@ class ResultsDb {
   void drop_pair(int stored);
 
   // Copies every pair of the results database at `path` (a shard's) into this one and returns
-  // them, by ascending id. Throws std::runtime_error naming `path` when it is not an intact results
-  // database of this schema, or holds a pair this one has.
-  std::vector<StoredPair> add_database(const std::string& path);
+  // them, by ascending id; with `collection_answers`, the collection stage's answers of those
+  // pairs too. Throws std::runtime_error naming `path` when it is not an intact results database
+  // of this schema, or holds a pair this one has.
+  std::vector<StoredPair> add_database(const std::string& path, bool collection_answers = false);
+  // Removes every collection-stage answer (a merge that runs the stage itself).
+  void drop_collection_answers();
+  // A digest of the pairs this database holds (ids, models, fingerprints or errors): the sum
+  // over its pairs of a hash of each, as 16 hex digits, so the digests of disjoint databases
+  // add up (digest_sum) to the digest of their union. The collection stage's answers made from
+  // a set of shards record it, and a merge checks it against its own pairs.
+  [[nodiscard]] std::string pairs_digest();
+  [[nodiscard]] static std::string digest_sum(const std::vector<std::string>& digests);
 
   // --- What the outputs read back: the tables, summary.json, the collection stage and the
   // report are made from the database, one pair at a time, whether its pairs came from this
