@@ -2,7 +2,8 @@
 # The sharded run on a real Slurm: a throwaway single-node cluster on this machine.
 # Needs Debian 12 and root. Installs slurm-wlm and munge when missing, starts munged, slurmctld
 # and slurmd with everything (key, sockets, state, spool, logs) under a temporary folder, submits
-# scripts/slurm/submit.sh CONFIG N (an array of N shards and the merge after them), waits, and
+# scripts/slurm/submit.sh CONFIG N (an array of N shards, an array of N collection tasks and the
+# merge after them), waits, and
 # checks the merged outputs against a single-process run with the same rules as the e2e tests:
 # every file byte for byte except summary.json, whose figures (all but timings, threads and
 # cache use) must be equal. Stops the daemons it started on exit.
@@ -138,17 +139,18 @@ submitted=$(EVBATCH=$evbatch EVBATCH_OUT=$work/out EVBATCH_CACHE=$work/cache \
   EVBATCH_LOG_DIR=$work/jobs EVBATCH_SHARD_ARGS="--cpus-per-task=1 --mem=2G" \
   EVBATCH_MERGE_ARGS="--mem=2G" "$repo/scripts/slurm/submit.sh" "$config" "$shards")
 echo "$submitted" >&2
-eval "$(tail -n 1 <<<"$submitted")"  # ARRAY_JOB=... MERGE_JOB=...
+eval "$(tail -n 1 <<<"$submitted")"  # ARRAY_JOB=... COLLECT_JOB=... MERGE_JOB=...
 start=$SECONDS
-while squeue -h -j "$ARRAY_JOB,$MERGE_JOB" 2>/dev/null | grep -q .; do
+while squeue -h -j "$ARRAY_JOB,$COLLECT_JOB,$MERGE_JOB" 2>/dev/null | grep -q .; do
   (( SECONDS - start < timeout )) || fail "jobs still queued or running after $timeout s: $(squeue -h)"
   sleep 2
 done
 say "jobs done after $((SECONDS - start)) s"
 job_state() { scontrol -o show job "$1" 2>/dev/null | tr ' ' '\n' | awk -F= '$1=="JobState" {print $2}' | sort | uniq -c | xargs; }
-say "array: $(job_state "$ARRAY_JOB"); merge: $(job_state "$MERGE_JOB")"
+say "array: $(job_state "$ARRAY_JOB"); collect: $(job_state "$COLLECT_JOB"); merge: $(job_state "$MERGE_JOB")"
 [[ $(job_state "$MERGE_JOB") == "1 COMPLETED" ]] || fail "merge job $MERGE_JOB did not complete"
 [[ $(job_state "$ARRAY_JOB") == "$shards COMPLETED" ]] || fail "not every shard completed"
+[[ $(job_state "$COLLECT_JOB") == "$shards COMPLETED" ]] || fail "not every collection task completed"
 
 # Same rules as tests/e2e: bytes, except summary.json (figures compared) and the merge's inputs.
 diff -r -q -x shards -x summary.json "$work/reference" "$work/out" || fail "merged outputs differ from the single run"

@@ -81,15 +81,11 @@ PairOutcome match_pair(int sequence, const PreparedModel& a, const PreparedModel
   out.sequence = sequence;
   out.a = a.spec.id;
   out.b = b.spec.id;
-  out.scored_pair.a = a.spec.id;
-  out.scored_pair.b = b.spec.id;
-  out.scored_pair.class_a = a.spec.model_class;
-  out.scored_pair.class_b = b.spec.model_class;
   if (!a.ok || !b.ok) {
     out.error = "model " + (a.ok ? b.spec.id : a.spec.id) + " failed";
     return out;
   }
-  out.fingerprint = pair_fingerprint(a, b, config);
+  const std::string fingerprint = pair_fingerprint(a, b, config);
   const int np = a.features.size(), nq = b.features.size();
   std::vector<std::uint8_t> correct(static_cast<std::size_t>(np) * nq, 0);
   for (int p = 0; p < np; ++p)
@@ -107,7 +103,7 @@ PairOutcome match_pair(int sequence, const PreparedModel& a, const PreparedModel
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
   eval::PairFile file;
-  file.fingerprint = out.fingerprint;
+  file.fingerprint = fingerprint;
   file.a = pair_side(a);
   file.b = pair_side(b);
   file.scored = a.has_ground_truth && b.has_ground_truth;
@@ -151,45 +147,9 @@ PairOutcome match_pair(int sequence, const PreparedModel& a, const PreparedModel
     for (int q = 0; q < nq; ++q)
       file.votes[p][q] = match.search.votes[static_cast<std::size_t>(p) * nq + q];
 
-  out = pair_outcome(sequence, file);
+  out.ok = true;
   out.match_seconds = seconds;
   out.file = std::move(file);
-  return out;
-}
-
-PairOutcome pair_outcome(int sequence, const eval::PairFile& file) {
-  PairOutcome out;
-  out.sequence = sequence;
-  out.fingerprint = file.fingerprint;
-  out.a = file.a.id;
-  out.b = file.b.id;
-  out.scored_pair.a = out.a;
-  out.scored_pair.b = out.b;
-  out.scored_pair.class_a = file.a.model_class;
-  out.scored_pair.class_b = file.b.model_class;
-  out.scored = file.scored;
-  out.electors = file.electors;
-  out.truncated = file.truncated;
-  out.search_step = file.search.step;
-  out.levels = file.levels;
-  for (const auto& [method, result] : file.methods) {
-    if (result.counts) out.scored_pair.by_method[eval::name(method)] = *result.counts;
-  }
-  out.answer.labels_a = std::make_shared<const std::vector<std::string>>(file.a.labels());
-  out.answer.labels_b = std::make_shared<const std::vector<std::string>>(file.b.labels());
-  out.answer.features_a = static_cast<int>(file.a.features.size());
-  out.answer.features_b = static_cast<int>(file.b.features.size());
-  out.answer.junctions_a = file.a.junction_count();
-  out.answer.junctions_b = file.b.junction_count();
-  if (const eval::PairMethodResult* voting = file.method(eval::Method::kElectorsVoting)) {
-    std::vector<eval::RatedVerdict>* rated =
-        file.scored ? &out.scored_pair.rated[eval::name(eval::Method::kElectorsVoting)] : nullptr;
-    for (const eval::PairMatch& m : voting->pairs) {
-      out.answer.pairs.push_back({m.p, m.q, m.votes});
-      if (rated != nullptr) rated->push_back({m.confidence, m.verdict});
-    }
-  }
-  out.ok = true;
   return out;
 }
 
@@ -197,7 +157,11 @@ bool load_pair_outcome(const std::string& path, const std::string& fingerprint, 
                        PairOutcome& outcome) {
   std::optional<eval::PairFile> file = read_pair_file_if_current(path, fingerprint);
   if (!file) return false;
-  outcome = pair_outcome(sequence, *file);
+  outcome = PairOutcome{};
+  outcome.sequence = sequence;
+  outcome.a = file->a.id;
+  outcome.b = file->b.id;
+  outcome.ok = true;
   outcome.file = std::move(file);
   return true;
 }

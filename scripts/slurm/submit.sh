@@ -1,6 +1,7 @@
 #!/bin/bash
-# Submits a sharded evbatch run to Slurm: an array of N shard tasks and a merge job that starts
-# when every shard has succeeded (--dependency=afterok). Prints the two job ids.
+# Submits a sharded evbatch run to Slurm: an array of N shard tasks, an array of N collection
+# tasks (`evbatch collect`) that starts when every shard has succeeded, and a merge job that
+# starts when every collection task has succeeded (--dependency=afterok). Prints the job ids.
 #
 #   scripts/slurm/submit.sh CONFIG N
 #
@@ -11,6 +12,7 @@
 #   EVBATCH_LOG_DIR     where the jobs' logs go (default: ./slurm-logs)
 #   EVBATCH_SBATCH_ARGS extra sbatch options for both jobs (e.g. "--partition=short")
 #   EVBATCH_SHARD_ARGS  extra sbatch options for the array (e.g. "--cpus-per-task=8 --mem=16G")
+#   EVBATCH_COLLECT_ARGS extra sbatch options for the collection array
 #   EVBATCH_MERGE_ARGS  extra sbatch options for the merge
 # Every path must be visible from the compute nodes (a shared file system).
 set -euo pipefail
@@ -42,15 +44,21 @@ fi
 if [[ -n ${EVBATCH_CACHE:-} ]]; then shard_opts+=(--cache "$(realpath -m "$EVBATCH_CACHE")"); fi
 read -r -a common <<<"${EVBATCH_SBATCH_ARGS:-}"
 read -r -a shard_sbatch <<<"${EVBATCH_SHARD_ARGS:-}"
+read -r -a collect_sbatch <<<"${EVBATCH_COLLECT_ARGS:-}"
 read -r -a merge_sbatch <<<"${EVBATCH_MERGE_ARGS:-}"
 
 array_job=$(sbatch --parsable --array="1-$shards" --export="ALL,EVBATCH=$EVBATCH" \
   --output="$log_dir/evbatch-shard-%A_%a.log" "${common[@]}" "${shard_sbatch[@]}" \
   "$here/evbatch-array.sbatch" "$config" "$shards" "${shard_opts[@]}")
 array_job=${array_job%%;*}  # --parsable prints "id[;cluster]"
-merge_job=$(sbatch --parsable --dependency="afterok:$array_job" --kill-on-invalid-dep=yes \
+collect_job=$(sbatch --parsable --array="1-$shards" --dependency="afterok:$array_job" \
+  --kill-on-invalid-dep=yes --export="ALL,EVBATCH=$EVBATCH" \
+  --output="$log_dir/evbatch-collect-%A_%a.log" "${common[@]}" "${collect_sbatch[@]}" \
+  "$here/evbatch-collect.sbatch" "$config" "$shards" "${merge_opts[@]}")
+collect_job=${collect_job%%;*}
+merge_job=$(sbatch --parsable --dependency="afterok:$collect_job" --kill-on-invalid-dep=yes \
   --export="ALL,EVBATCH=$EVBATCH" --output="$log_dir/evbatch-merge-%j.log" "${common[@]}" \
   "${merge_sbatch[@]}" "$here/evbatch-merge.sbatch" "$config" "$shards" "${merge_opts[@]}")
 merge_job=${merge_job%%;*}
-echo "array job $array_job ($shards shards), merge job $merge_job; logs in $log_dir"
-echo "ARRAY_JOB=$array_job MERGE_JOB=$merge_job"
+echo "array job $array_job ($shards shards), collection array job $collect_job, merge job $merge_job; logs in $log_dir"
+echo "ARRAY_JOB=$array_job COLLECT_JOB=$collect_job MERGE_JOB=$merge_job"

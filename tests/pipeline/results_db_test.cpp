@@ -159,6 +159,26 @@ TEST(ResultsDb, TheSameContentGivesTheSameBytesInAnyOrder) {
 }
 
 // What the database gives back of a pair is what its pair file gives.
+// What a pair file says the tables read of it: counts per method, and for a scored pair
+// electors voting's returned pairs' confidence and verdict.
+eval::ScoredPair scored_pair_of(const eval::PairFile& file) {
+  eval::ScoredPair out;
+  out.a = file.a.id;
+  out.b = file.b.id;
+  out.class_a = file.a.model_class;
+  out.class_b = file.b.model_class;
+  for (const auto& [method, result] : file.methods) {
+    if (result.counts) out.by_method[eval::name(method)] = *result.counts;
+  }
+  if (file.scored) {
+    std::vector<eval::RatedVerdict>& rated = out.rated[eval::name(eval::Method::kElectorsVoting)];
+    for (const eval::PairMatch& m : file.method(eval::Method::kElectorsVoting)->pairs) {
+      rated.push_back({m.confidence, m.verdict});
+    }
+  }
+  return out;
+}
+
 // The second model of the ok pair the database holds at `id` ("" when none).
 std::string model_b_of(ResultsDb& db, int id) {
   std::string b;
@@ -201,11 +221,11 @@ TEST(ResultsDb, TheScansReadBackThePairFilesResults) {
     SCOPED_TRACE(p.id);
     ASSERT_LT(p.id, 2);  // the failed pair is not an ok pair
     scanned.push_back(p.id);
-    const PairOutcome expected = pair_outcome(p.id, test_files()[p.id]);
-    EXPECT_EQ(p.scored, expected.scored);
-    EXPECT_EQ(p.electors, expected.electors);
-    EXPECT_EQ(p.truncated, expected.truncated);
-    expect_same_pair(p.pair, expected.scored_pair);
+    const eval::PairFile& file = test_files()[p.id];
+    EXPECT_EQ(p.scored, file.scored);
+    EXPECT_EQ(p.electors, file.electors);
+    EXPECT_EQ(p.truncated, file.truncated);
+    expect_same_pair(p.pair, scored_pair_of(file));
   });
   EXPECT_EQ(scanned, (std::vector<int>{0, 1}));
 
@@ -215,22 +235,23 @@ TEST(ResultsDb, TheScansReadBackThePairFilesResults) {
     std::vector<int> answered;
     db.scan_answers(only_c ? &models : nullptr, [&](const AnsweredPair& r) {
       answered.push_back(r.sequence);
-      const PairOutcome expected = pair_outcome(r.sequence, test_files()[r.sequence]);
-      EXPECT_EQ(r.a, expected.a);
-      EXPECT_EQ(r.b, expected.b);
-      EXPECT_EQ(r.scored, expected.scored);
-      ASSERT_EQ(r.answer.pairs.size(), expected.answer.pairs.size());
+      const eval::PairFile& file = test_files()[r.sequence];
+      EXPECT_EQ(r.a, file.a.id);
+      EXPECT_EQ(r.b, file.b.id);
+      EXPECT_EQ(r.scored, file.scored);
+      const std::vector<eval::PairMatch>& voting = file.method(eval::Method::kElectorsVoting)->pairs;
+      ASSERT_EQ(r.answer.pairs.size(), voting.size());
       for (std::size_t i = 0; i < r.answer.pairs.size(); ++i) {
-        EXPECT_EQ(r.answer.pairs[i].p, expected.answer.pairs[i].p);
-        EXPECT_EQ(r.answer.pairs[i].q, expected.answer.pairs[i].q);
-        EXPECT_EQ(r.answer.pairs[i].votes, expected.answer.pairs[i].votes);
+        EXPECT_EQ(r.answer.pairs[i].p, voting[i].p);
+        EXPECT_EQ(r.answer.pairs[i].q, voting[i].q);
+        EXPECT_EQ(r.answer.pairs[i].votes, voting[i].votes);
       }
-      EXPECT_EQ(r.answer.features_a, expected.answer.features_a);
-      EXPECT_EQ(r.answer.features_b, expected.answer.features_b);
-      EXPECT_EQ(r.answer.junctions_a, expected.answer.junctions_a);
-      EXPECT_EQ(r.answer.junctions_b, expected.answer.junctions_b);
-      EXPECT_EQ(*r.answer.labels_a, *expected.answer.labels_a);
-      EXPECT_EQ(*r.answer.labels_b, *expected.answer.labels_b);
+      EXPECT_EQ(r.answer.features_a, static_cast<int>(file.a.features.size()));
+      EXPECT_EQ(r.answer.features_b, static_cast<int>(file.b.features.size()));
+      EXPECT_EQ(r.answer.junctions_a, file.a.junction_count());
+      EXPECT_EQ(r.answer.junctions_b, file.b.junction_count());
+      EXPECT_EQ(*r.answer.labels_a, file.a.labels());
+      EXPECT_EQ(*r.answer.labels_b, file.b.labels());
     });
     const std::vector<int> expected = only_c ? std::vector<int>{1} : std::vector<int>{0, 1};
     EXPECT_EQ(answered, expected);

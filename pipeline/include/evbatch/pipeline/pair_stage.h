@@ -18,7 +18,7 @@ namespace evbatch::pipeline {
 struct PairAnswer {
   std::vector<MatchedPair> pairs;  // electors voting's pairs (after refinement)
   int features_a = 0, junctions_a = 0, features_b = 0, junctions_b = 0;
-  // Per feature node, "" = unlabelled; shared by every answer of a model (PairTotals::add).
+  // Per feature node, "" = unlabelled; shared by every answer of a model.
   std::shared_ptr<const std::vector<std::string>> labels_a, labels_b;
 };
 
@@ -32,22 +32,15 @@ struct AnsweredPair {
   PairAnswer answer;
 };
 
+// One pair's result on its way from the matchers to the store (and results.sqlite).
 struct PairOutcome {
   int sequence = 0;           // position in the run's pair list
   std::string a, b;           // model ids, a < b
   bool ok = false;
   std::string error;          // when !ok: which model failed, or the matcher's error
-  bool scored = false;        // both models have ground truth
-  eval::ScoredPair scored_pair;
-  std::vector<LevelStatistics> levels;  // the pair file's levels
-  std::string fingerprint;    // inputs that determine the pair file (for --resume)
-  // The pair file (deterministic: no timings); released once written.
+  // The pair file (deterministic: no timings), when ok; released once stored.
   std::optional<eval::PairFile> file;
-  double match_seconds = 0.0;
-  std::int64_t electors = 0;
-  bool truncated = false;
-  int search_step = 0;        // which adaptive search step answered (MatchResult::search_step)
-  PairAnswer answer;          // when ok
+  double match_seconds = 0.0;  // < 0: reused from an earlier run
   // >= 0: a resumed pair whose results are the run database's stored pair at this position in
   // ResultsDb::stored_pairs(); the other fields but `sequence` are then not set.
   int stored = -1;
@@ -58,17 +51,12 @@ struct PairOutcome {
 [[nodiscard]] std::string pair_fingerprint(const PreparedModel& a, const PreparedModel& b,
                                            const RunConfig& config);
 
-// Matches the pair and makes its pair file; the outcome's figures are read from that file, as
-// for a resumed pair, so that both give the same totals.
+// Matches the pair and makes its pair file.
 [[nodiscard]] PairOutcome match_pair(int sequence, const PreparedModel& a, const PreparedModel& b,
                                      const RunConfig& config);
 
-// The outcome a pair file stands for (without the file itself).
-[[nodiscard]] PairOutcome pair_outcome(int sequence, const eval::PairFile& file);
-
-// Rebuilds an outcome, with its file, from a pair file written by an earlier run (for --resume
-// and merge). Returns false when the file is absent, unreadable, edited or its fingerprint
-// differs.
+// The outcome of a pair file written by an earlier run, with the file (for --resume). Returns
+// false when the file is absent, unreadable, edited or its fingerprint differs.
 [[nodiscard]] bool load_pair_outcome(const std::string& path, const std::string& fingerprint,
                                      int sequence, PairOutcome& outcome);
 
