@@ -164,4 +164,4 @@ sys.exit(0 if a == b else 1)
 PY
 files=$(find "$work/reference" -type f | wc -l)
 pairs=$(python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["pairs"])' "$work/out/summary.json")
-say "PASS: $shards Slurm array tasks + merge == single run ($pairs pairs, $files files) in $((SECONDS - start)) s"
+say "PASS: $shards shard tasks + $shards collect tasks + merge == single run ($pairs pairs, $files files) in $((SECONDS - start)) s"

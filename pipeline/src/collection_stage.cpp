@@ -36,13 +36,6 @@ CorrespondenceCollection empty_collection(const RunConfig& config,
 
 }  // namespace
 
-AnswerSource answers_in_memory(const std::vector<AnsweredPair>& answered) {
-  return [&answered](const std::vector<std::string>* /*models*/,
-                     const std::function<void(const AnsweredPair&)>& visit) {
-    for (const AnsweredPair& r : answered) visit(r);
-  };
-}
-
 std::vector<std::string> collection_third_models(const RunConfig& config,
                                                  const std::vector<eval::ModelRecord>& models) {
   const CorrespondenceCollection collection = empty_collection(config, models);

@@ -32,6 +32,14 @@ std::vector<eval::ModelRecord> records(const RunConfig& config) {
   return out;
 }
 
+// The answers of `answered` (in pair order), held in memory; it must outlive the source.
+AnswerSource answers_in_memory(const std::vector<AnsweredPair>& answered) {
+  return [&answered](const std::vector<std::string>* /*models*/,
+                     const std::function<void(const AnsweredPair&)>& visit) {
+    for (const AnsweredPair& r : answered) visit(r);
+  };
+}
+
 // The collection stage over answers held in memory.
 CollectionStageResult run_stage(const RunConfig& config, const std::vector<AnsweredPair>& totals) {
   const AnswerSource answers = answers_in_memory(totals);

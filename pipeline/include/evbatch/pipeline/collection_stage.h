@@ -46,9 +46,6 @@ struct CollectionStageOutputs {
 using AnswerSource = std::function<void(const std::vector<std::string>* models,
                                         const std::function<void(const AnsweredPair&)>& visit)>;
 
-// The answers of `answered` (in pair order), in memory; it must outlive the source.
-[[nodiscard]] AnswerSource answers_in_memory(const std::vector<AnsweredPair>& answered);
-
 // The collection's models, config order: their records (features, junctions, ok).
 // `third_model_answers` gives the answers of the third models (core/collection_consistency.h:
 // the first k + 2 of the collection's fixed order, by a hash of the model ids; the stage holds
