@@ -518,6 +518,19 @@ ResultsDb ResultsDb::create(const std::string& staging_path) {
   return ResultsDb(std::move(state));
 }
 
+namespace {
+// Opens the results database at `path` with `flags` and checks it (errors name `source`).
+std::unique_ptr<ResultsDb::State> open_existing(const std::string& path, int flags, const std::string& source) {
+  auto state = std::make_unique<ResultsDb::State>();
+  state->path = path;
+  const int code = sqlite3_open_v2(path.c_str(), &state->db, flags, nullptr);
+  if (code != SQLITE_OK) state->fail(code, "cannot open the results database");
+  sqlite3_busy_timeout(state->db, kBusyTimeoutMilliseconds);
+  check_results_db(*state, "main", source);
+  return state;
+}
+}  // namespace
+
 ResultsDb ResultsDb::reopen(const std::string& staging_path, const std::string& previous_final) {
   std::error_code error;
   // The file the checks name: the staging file, or the finished database it is a copy of.
@@ -532,13 +545,8 @@ ResultsDb ResultsDb::reopen(const std::string& staging_path, const std::string& 
       throw std::runtime_error(previous_final + ": cannot copy to " + staging_path + ": " + error.message());
     }
   }
-  auto state = std::make_unique<State>();
+  std::unique_ptr<State> state = open_existing(staging_path, SQLITE_OPEN_READWRITE, source);
   State& st = *state;
-  st.path = staging_path;
-  const int code = sqlite3_open_v2(staging_path.c_str(), &st.db, SQLITE_OPEN_READWRITE, nullptr);
-  if (code != SQLITE_OK) st.fail(code, "cannot open the results database");
-  sqlite3_busy_timeout(st.db, kBusyTimeoutMilliseconds);
-  check_results_db(st, "main", source);
   st.exec("PRAGMA journal_mode=WAL; PRAGMA synchronous=NORMAL;");
   // What described the whole run is written again at its end.
   const int collection = method_id(eval::Method::kCollectionConsistency);
@@ -693,14 +701,7 @@ std::string ResultsDb::digest_sum(const std::vector<std::string>& digests) {
 ResultsDb ResultsDb::open_read_only(const std::string& path) {
   std::error_code error;
   if (!fs::is_regular_file(path, error)) throw std::runtime_error(path + ": missing");
-  auto state = std::make_unique<State>();
-  State& st = *state;
-  st.path = path;
-  const int code = sqlite3_open_v2(path.c_str(), &st.db, SQLITE_OPEN_READONLY, nullptr);
-  if (code != SQLITE_OK) st.fail(code, "cannot open the results database");
-  sqlite3_busy_timeout(st.db, kBusyTimeoutMilliseconds);
-  check_results_db(st, "main", path);
-  return ResultsDb(std::move(state));
+  return ResultsDb(open_existing(path, SQLITE_OPEN_READONLY, path));
 }
 
 void ResultsDb::flush() {
