@@ -826,6 +826,8 @@ RunReport run_batch(const RunConfig& config, const RunOptions& options) {
   }
   PairExecution run = execute_pairs(config, options, cache, model_indices, all_pairs, pair_indices,
                                     out_dir, pair_files, *db, progress);
+  // A resumed run's stored pairs that are no longer the run's go before its outputs read it.
+  db->drop_undecided();
   run.totals.pair_files = pair_files;
 
   std::vector<ModelOutputs> outputs;

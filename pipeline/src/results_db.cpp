@@ -1007,7 +1007,7 @@ ResultsDb::PairFigures ResultsDb::pair_figures() {
   return f;
 }
 
-void ResultsDb::finish(const std::string& final_path) {
+void ResultsDb::drop_undecided() {
   State& st = *state_;
   // The stored pairs no one kept, and the features of models left in no matched pair.
   st.begin();
@@ -1015,6 +1015,11 @@ void ResultsDb::finish(const std::string& final_path) {
   st.pending.clear();
   st.exec("DELETE FROM features WHERE model_id NOT IN"
           " (SELECT a FROM pairs WHERE ok = 1 UNION SELECT b FROM pairs WHERE ok = 1);");
+}
+
+void ResultsDb::finish(const std::string& final_path) {
+  State& st = *state_;
+  drop_undecided();
   st.commit();
   for (auto& [sql, statement] : st.statements) sqlite3_reset(statement);  // none in progress
   const std::string temporary = final_path + ".vacuum";

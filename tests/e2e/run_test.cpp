@@ -243,6 +243,19 @@ TEST(E2eRun, WithoutPairFilesTheDatabaseAndTablesAreTheSame) {
   for (const std::string& name : same) {
     EXPECT_EQ(read_bytes(dir / "c" / name), read_bytes(dir / "b" / name)) << name;
   }
+  // And removed again: its three stored pairs are the run's no more, so they are dropped before
+  // the outputs are made from the database, which are those of the first run again.
+  models.erase(models.begin() + 1);
+  config["models"] = models;
+  write_bytes(without, config.dump(1));
+  const json shrunk = run_ok(resume, dir / "logs", dir / "b");
+  EXPECT_EQ(shrunk.value("pairs_resumed", -1), 3);
+  EXPECT_EQ(shrunk.value("pairs", -1), 3);
+  for (const std::string& name : same) {
+    EXPECT_EQ(read_bytes(dir / "a" / name), read_bytes(dir / "b" / name)) << name;
+  }
+  models.insert(models.begin() + 1, again);
+  config["models"] = models;
   // Other options: every pair's inputs changed, so none is reused, and the database holds only
   // the new pairs.
   config["eval"] = {{"tau", 0.2}};

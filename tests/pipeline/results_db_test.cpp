@@ -325,6 +325,27 @@ TEST(ResultsDb, AReopenedDatabaseKeepsWhatIsKept) {
                   "SELECT COUNT(*) FROM matches WHERE pair_id NOT IN (1, 5)"),
             "0");
 
+  // A pair the run no longer has (a__c, of a model left out) stays undecided: once the pair stage
+  // is over, drop_undecided() removes it, so the scans that make the outputs do not see it.
+  {
+    ResultsDb db = ResultsDb::reopen((dir / "again" / "results.sqlite.staged").string(),
+                                     (dir / "again" / "results.sqlite").string());
+    ASSERT_EQ(db.stored_pairs().size(), 2u);
+    db.keep_pair(0, 1);
+    std::vector<int> before, after;
+    db.scan_pairs([&](ResultsDb::ScannedPair& p) { before.push_back(p.id); });
+    db.drop_undecided();
+    db.scan_pairs([&](ResultsDb::ScannedPair& p) { after.push_back(p.id); });
+    EXPECT_EQ(before, (std::vector<int>{1, 5}));
+    EXPECT_EQ(after, std::vector<int>{1});
+    EXPECT_EQ(db.pair_figures().matched, 1);
+    int answers = 0;
+    db.scan_answers(nullptr, [&](const AnsweredPair&) { ++answers; });
+    EXPECT_EQ(answers, 1);
+    db.finish((dir / "again" / "results.sqlite").string());
+  }
+  EXPECT_EQ(query(dir / "again" / "results.sqlite", "SELECT group_concat(pair_id) FROM pairs"), "1");
+
   // Reopened with nothing kept: the finished database holds no pair and no feature.
   {
     ResultsDb none = ResultsDb::reopen((dir / "again" / "results.sqlite.staged").string(),

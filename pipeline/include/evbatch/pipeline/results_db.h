@@ -76,6 +76,10 @@ class ResultsDb {
   void keep_pair(int stored, int index);
   // Removes stored pair `stored` (its pair is matched again).
   void drop_pair(int stored);
+  // Removes every stored pair neither kept nor dropped (a pair the run no longer has), and the
+  // features of models in no matched pair: after the pair stage, before anything reads the
+  // database back. finish() does it too.
+  void drop_undecided();
 
   // Copies every pair of the results database at `path` (a shard's) into this one and returns
   // them, by ascending id; with `collection_answers`, the collection stage's answers of those
