@@ -1,13 +1,14 @@
 #pragma once
 // The main job: a TBB flow graph over a model collection (a source, unlimited compute nodes, a
 // serial store). Models are prepared in parallel; a pair is matched as soon as both its models
-// are ready; the store puts each result into results.sqlite and folds it into the run's totals
-// as it comes, and the totals are put in pair order when the graph is done, so every output file
-// is byte-identical for any thread count and no result waits in memory for an earlier pair.
+// are ready; the store puts each result into results.sqlite as it comes, and every output after
+// the pair stage is made from that database in pair order, so every output file is
+// byte-identical for any thread count and no result waits in memory for an earlier pair.
 //
 // The same job split over N processes (docs/cluster.md): `--shard K/N` runs the pairs of shard K
-// (shard_plan.h) into <output_dir>/shards/K-of-N/, and run_merge() combines the N shard results
-// into exactly the outputs of a single run. Both end in write_run_outputs().
+// (shard_plan.h) into <output_dir>/shards/K-of-N/, `evbatch collect` (run_collect) may run the
+// collection stage for each shard's pairs, and run_merge() combines the N shard results into
+// exactly the outputs of a single run. The run and the merge end in write_run_outputs().
 
 #include <array>
 #include <cstdint>

@@ -39,8 +39,8 @@ class ResultsDb {
   // Continues the staging database of an interrupted run, or a copy of a finished run's
   // `previous_final` when no staging file is there (neither: an empty one, as create()). What
   // described the whole run (models, figures, the collection stage's answers) is removed; its
-  // pairs stay, as stored_pairs(), until keep_pair() takes one into the run or drop_pair() or
-  // finish() drops it; one in the way of a pair id the run adds or keeps moves aside. Throws
+  // pairs stay, as stored_pairs(), until keep_pair() takes one into the run or drop_pair(),
+  // drop_undecided() or finish() drops it; one in the way of a pair id the run adds or keeps moves aside. Throws
   // std::runtime_error naming the file when it is not an intact results database of this schema.
   static ResultsDb reopen(const std::string& staging_path, const std::string& previous_final);
   // Opens a finished results database (a shard's) to read it: the scans only. Throws
