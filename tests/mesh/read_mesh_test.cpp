@@ -65,6 +65,9 @@ TEST(ReadMesh, DeclaredCountsBeyondTheFileAreRefusedBeforeReading) {
     expect_mesh_error(dir.write("index.off", std::string("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 ") + index + "\n"),
                       std::string("vertex index '") + index + "'");
   }
+  // CGAL reads what follows the keyword in its word as counts (here -8, then an index -1).
+  expect_mesh_error(dir.write("glued.off", "OFF-8 6 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"),
+                    "header 'OFF-8' is not an OFF keyword");
   expect_mesh_error(dir.write("negative.ply", "ply\nformat ascii 1.0\nelement vertex -1\nend_header\n"),
                     "negative count");
   expect_mesh_error(dir.write("orphan.ply", "ply\nformat ascii 1.0\nproperty float x\nend_header\n"),

@@ -190,6 +190,11 @@ void check_declared_counts(const std::string& path, const std::string& ext, std:
   if (ext == "off") {
     std::string token;
     if (!next_off_token(in, token) || token.find("OFF") == std::string::npos) return;
+    // CGAL's scanner takes what follows the keyword in the same word ("OFF-8") as the start of
+    // the counts, where this check would see the next word: such a header is refused here.
+    if (token.find("OFF") + 3 != token.size()) {
+      throw MeshError(path, "header '" + token + "' is not an OFF keyword (text follows 'OFF')");
+    }
     std::uint64_t counts[2] = {0, 0};
     std::string first;
     if (!next_off_token(in, first)) return;
