@@ -35,9 +35,12 @@ CorrespondenceCollection::CorrespondenceCollection(std::vector<CollectionModel> 
   to_.assign(thirds_.size(), std::vector<std::vector<int>>(n));
 }
 
+bool CorrespondenceCollection::is_pair(int a, int b) const {
+  return a >= 0 && b >= 0 && a < model_count() && b < model_count() && a != b;
+}
+
 bool CorrespondenceCollection::needs(int a, int b) const {
-  return a >= 0 && b >= 0 && a < model_count() && b < model_count() && a != b &&
-         (slot_[a] >= 0 || slot_[b] >= 0);
+  return is_pair(a, b) && (slot_[a] >= 0 || slot_[b] >= 0);
 }
 
 bool CorrespondenceCollection::has(int a, int b) const { return needs(a, b) && !map(a, b).empty(); }
@@ -72,7 +75,7 @@ void node_maps(const std::vector<MatchedPair>& pairs, int features_a, int featur
 }  // namespace
 
 void CorrespondenceCollection::add(int a, int b, const std::vector<MatchedPair>& pairs) {
-  if (a < 0 || b < 0 || a >= model_count() || b >= model_count() || a == b) {
+  if (!is_pair(a, b)) {
     throw std::invalid_argument("CorrespondenceCollection::add: model index out of range");
   }
   if (has(a, b)) {
@@ -102,7 +105,7 @@ void CollectionConsistencyOptions::validate() const {
 }
 
 ConsistentAnswer CorrespondenceCollection::consistent(int a, int b) const {
-  if (a < 0 || b < 0 || a >= model_count() || b >= model_count() || a == b) {
+  if (!is_pair(a, b)) {
     throw std::invalid_argument("CorrespondenceCollection::consistent: model index out of range");
   }
   if (!needs(a, b)) {
@@ -119,7 +122,7 @@ ConsistentAnswer CorrespondenceCollection::consistent(int a, int b) const {
 
 ConsistentAnswer CorrespondenceCollection::consistent(int a, int b,
                                                       const std::vector<MatchedPair>& direct_pairs) const {
-  if (a < 0 || b < 0 || a >= model_count() || b >= model_count() || a == b) {
+  if (!is_pair(a, b)) {
     throw std::invalid_argument("CorrespondenceCollection::consistent: model index out of range");
   }
   const int np = models_[a].feature_count, nq = models_[b].feature_count;

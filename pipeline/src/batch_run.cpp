@@ -446,13 +446,8 @@ RunReport write_run_outputs(const RunConfig& config, OutputDir& dir,
   report.cache_hits = figures.cache_hits;
 
   // Every file this writes is listed in the folder's marker first; `written` is what exists at
-  // the end (the pair files are already there).
+  // the end (the pair files are already there: their names join it in the scan of the pairs).
   std::set<std::string> written;
-  if (totals.pair_files) {
-    db.scan_pairs([&](ResultsDb::ScannedPair& p) {
-      written.insert("pairs/" + pair_file_name(p.pair.a, p.pair.b));
-    });
-  }
   {
     std::vector<std::string> ids;
     for (const ModelOutputs& m : models) ids.push_back(m.id);
@@ -482,7 +477,6 @@ RunReport write_run_outputs(const RunConfig& config, OutputDir& dir,
   // its answers added to it. A problem there (say, an inconsistent pair) is reported and leaves
   // the pairwise results.
   eval::Method final_method = eval::Method::kElectorsVoting;
-  const std::string collection_method = eval::name(eval::Method::kCollectionConsistency);
   double collection_seconds = -1.0;
   int collection_changed = 0;
   // Each pair's collection.json entry when the stage ran, for the report.
@@ -536,6 +530,7 @@ RunReport write_run_outputs(const RunConfig& config, OutputDir& dir,
   // pair files and follows their limit; results.sqlite's pair_count_details holds the same rows.
   std::vector<eval::ScoredPair> csv_pairs;
   db.scan_pairs([&](ResultsDb::ScannedPair& p) {
+    if (totals.pair_files) written.insert("pairs/" + pair_file_name(p.pair.a, p.pair.b));
     if (p.scored) table_figures.add(p.pair);
     if (config.report.enabled) {
       eval::ReportPair pair;

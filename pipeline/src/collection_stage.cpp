@@ -34,14 +34,19 @@ CorrespondenceCollection empty_collection(const RunConfig& config,
   return CorrespondenceCollection(std::move(collection_models), config.collection.consistency);
 }
 
+// The ids of the collection's third models, in order.
+std::vector<std::string> third_model_ids(const CorrespondenceCollection& collection,
+                                         const std::vector<eval::ModelRecord>& models) {
+  std::vector<std::string> ids;
+  for (const int i : collection.third_model_order()) ids.push_back(models.at(i).id);
+  return ids;
+}
+
 }  // namespace
 
 std::vector<std::string> collection_third_models(const RunConfig& config,
                                                  const std::vector<eval::ModelRecord>& models) {
-  const CorrespondenceCollection collection = empty_collection(config, models);
-  std::vector<std::string> ids;
-  for (const int i : collection.third_model_order()) ids.push_back(models.at(i).id);
-  return ids;
+  return third_model_ids(empty_collection(config, models), models);
 }
 
 CollectionStageResult run_collection_stage(const RunConfig& config,
@@ -67,8 +72,7 @@ CollectionStageResult run_collection_stage(const RunConfig& config,
     }
   };
   CorrespondenceCollection collection = empty_collection(config, models);
-  std::vector<std::string> thirds;
-  for (const int i : collection.third_model_order()) thirds.push_back(models[i].id);
+  const std::vector<std::string> thirds = third_model_ids(collection, models);
   third_model_answers(&thirds, [&](const AnsweredPair& r) {
     const int a = model_index(r.a), b = model_index(r.b);
     if (!collection.needs(a, b)) return;

@@ -31,6 +31,8 @@ std::string content_hash_hex(std::string_view bytes) {
   return to_hex(XXH3_128bits(bytes.data(), bytes.size()));
 }
 
+std::uint64_t content_hash64(std::string_view bytes) { return XXH3_64bits(bytes.data(), bytes.size()); }
+
 bool is_content_hash_hex(std::string_view text) {
   if (text.size() != kContentHashHexLength) return false;
   for (const char c : text) {

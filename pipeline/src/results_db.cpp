@@ -18,6 +18,7 @@
 #include <type_traits>
 #include <unordered_map>
 
+#include "evbatch/pipeline/content_hash.h"
 #include "evbatch/pipeline/file_util.h"
 
 namespace evbatch::pipeline {
@@ -112,6 +113,12 @@ std::string schema() {
 int verdict_id(eval::Verdict v) { return static_cast<int>(v); }
 int method_id(eval::Method m) { return static_cast<int>(m); }
 
+// Column `column` of the statement's current row as text ("" for NULL).
+std::string column_text(sqlite3_stmt* s, int column) {
+  const unsigned char* v = sqlite3_column_text(s, column);
+  return v != nullptr ? std::string(reinterpret_cast<const char*>(v)) : std::string();
+}
+
 }  // namespace
 
 struct ResultsDb::State {
@@ -144,11 +151,8 @@ struct ResultsDb::State {
     std::vector<std::string> labels;
     ModelFeatures features;
     while (sqlite3_step(s) == SQLITE_ROW) {
-      const unsigned char* kind = sqlite3_column_text(s, 0);
-      const unsigned char* label = sqlite3_column_text(s, 1);
-      const std::string junction = feature_kind_name(FeatureKind::kJunction);
-      features.junctions += kind != nullptr && junction == reinterpret_cast<const char*>(kind) ? 1 : 0;
-      labels.emplace_back(label != nullptr ? reinterpret_cast<const char*>(label) : "");
+      features.junctions += column_text(s, 0) == feature_kind_name(FeatureKind::kJunction) ? 1 : 0;
+      labels.push_back(column_text(s, 1));
     }
     sqlite3_reset(s);
     features.labels = std::make_shared<const std::vector<std::string>>(std::move(labels));
@@ -379,12 +383,6 @@ void fsync_file(const std::string& path) {
     if (is_disk_full_errno(error)) throw DiskFullError(path, std::strerror(error));
     throw std::runtime_error(path + ": fsync failed: " + std::strerror(error));
   }
-}
-
-// Column `column` of the statement's current row as text ("" for NULL).
-std::string column_text(sqlite3_stmt* s, int column) {
-  const unsigned char* v = sqlite3_column_text(s, column);
-  return v != nullptr ? std::string(reinterpret_cast<const char*>(v)) : std::string();
 }
 
 // One text value of `sql` (its first row and column), or nullopt without a row or for NULL.
@@ -670,18 +668,10 @@ std::string ResultsDb::pairs_digest() {
   std::uint64_t sum = 0;
   for (int code; (code = sqlite3_step(s)) != SQLITE_DONE;) {
     if (code != SQLITE_ROW) st.fail(code, "cannot read the pairs");
-    // FNV-1a over the fields (each ended by a 0 byte), then SplitMix64's finaliser.
-    std::uint64_t h = 1469598103934665603ULL;
-    const auto feed = [&](const std::string& text) {
-      for (const unsigned char c : text) h = (h ^ c) * 1099511628211ULL;
-      h = (h ^ 0u) * 1099511628211ULL;
-    };
-    feed(std::to_string(sqlite3_column_int64(s, 0)));
-    for (int column = 1; column <= 5; ++column) feed(column_text(s, column));
-    h += 0x9e3779b97f4a7c15ULL;
-    h = (h ^ (h >> 30)) * 0xbf58476d1ce4e5b9ULL;
-    h = (h ^ (h >> 27)) * 0x94d049bb133111ebULL;
-    sum += h ^ (h >> 31);
+    // The fields, each ended by a 0 byte, hashed as one string.
+    std::string fields = std::to_string(sqlite3_column_int64(s, 0)) + '\0';
+    for (int column = 1; column <= 5; ++column) fields += column_text(s, column) + '\0';
+    sum += content_hash64(fields);
   }
   sqlite3_reset(s);
   return hex64(sum);

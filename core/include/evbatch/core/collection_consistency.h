@@ -91,6 +91,8 @@ class CorrespondenceCollection {
   [[nodiscard]] ConsistentAnswer consistent(int a, int b) const;
 
  private:
+  // Whether a and b are two different models of the collection.
+  [[nodiscard]] bool is_pair(int a, int b) const;
   // The node of b that a's node p is matched to, by p, or -1; empty when no answer is kept.
   const std::vector<int>& map(int a, int b) const;
   std::vector<CollectionModel> models_;

@@ -17,6 +17,9 @@ inline constexpr std::size_t kContentHashHexLength = 32;
 // XXH3-128 of `bytes` as 32 lowercase hex digits.
 [[nodiscard]] std::string content_hash_hex(std::string_view bytes);
 
+// XXH3-64 of `bytes`: a small hash to combine (e.g. summed over a set's members).
+[[nodiscard]] std::uint64_t content_hash64(std::string_view bytes);
+
 // True when `text` has the shape of a content hash (32 lowercase hex digits).
 [[nodiscard]] bool is_content_hash_hex(std::string_view text);
 

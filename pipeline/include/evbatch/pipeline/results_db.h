@@ -89,7 +89,7 @@ class ResultsDb {
   // Removes every collection-stage answer (a merge that runs the stage itself).
   void drop_collection_answers();
   // A digest of the pairs this database holds (ids, models, fingerprints or errors): the sum
-  // over its pairs of a hash of each, as 16 hex digits, so the digests of disjoint databases
+  // over its pairs of a hash of each (content_hash64), as 16 hex digits, so the digests of disjoint databases
   // add up (digest_sum) to the digest of their union. The collection stage's answers made from
   // a set of shards record it, and a merge checks it against its own pairs.
   [[nodiscard]] std::string pairs_digest();
