@@ -10,13 +10,16 @@
 namespace evbatch::pipeline {
 namespace {
 
-// Seven labelled models of one junction and three terminals; every answer is right except
-// m0-m1's, which swaps the two ears.
-RunConfig seven_models() {
+// n models m0 .. m(n-1).
+RunConfig models_config(int n) {
   RunConfig config;
-  for (int m = 0; m < 7; ++m) config.models.push_back({"m" + std::to_string(m), "", "", "animal"});
+  for (int m = 0; m < n; ++m) config.models.push_back({"m" + std::to_string(m), "", "", "animal"});
   return config;
 }
+
+// Seven labelled models of one junction and three terminals; every answer is right except
+// m0-m1's, which swaps the two ears.
+RunConfig seven_models() { return models_config(7); }
 
 // The records of `config`'s models: ok, one junction and three terminals each.
 std::vector<eval::ModelRecord> records(const RunConfig& config) {
@@ -46,22 +49,29 @@ CollectionStageResult run_stage(const RunConfig& config, const std::vector<Answe
   return run_collection_stage(config, records(config), answers, answers);
 }
 
-std::vector<AnsweredPair> seven_answers(bool scored = true) {
+// The answers of all pairs of models_config(n): each model one junction and three labelled
+// terminals, every answer right except those `swapped(a, b)` picks, which swap the two ears.
+std::vector<AnsweredPair> star_answers(int n, const std::function<bool(int, int)>& swapped,
+                                       bool scored = true) {
   const auto labels = std::make_shared<const std::vector<std::string>>(
       std::vector<std::string>{"head_junction", "nose", "left_ear", "right_ear"});
   std::vector<AnsweredPair> totals;
-  for (int a = 0; a < 7; ++a) {
-    for (int b = a + 1; b < 7; ++b) {
+  for (int a = 0; a < n; ++a) {
+    for (int b = a + 1; b < n; ++b) {
       AnsweredPair r;
       r.a = "m" + std::to_string(a);
       r.b = "m" + std::to_string(b);
       r.scored = scored;
       r.answer = {{{0, 0, 10}, {1, 1, 9}, {2, 2, 8}, {3, 3, 7}}, 4, 1, 4, 1, labels, labels};
-      if (a == 0 && b == 1) r.answer.pairs = {{0, 0, 10}, {1, 1, 9}, {2, 3, 8}, {3, 2, 7}};
+      if (swapped(a, b)) r.answer.pairs = {{0, 0, 10}, {1, 1, 9}, {2, 3, 8}, {3, 2, 7}};
       totals.push_back(r);
     }
   }
   return totals;
+}
+
+std::vector<AnsweredPair> seven_answers(bool scored = true) {
+  return star_answers(7, [](int a, int b) { return a == 0 && b == 1; }, scored);
 }
 
 TEST(CollectionStage, RepairsTheInconsistentPairAndScoresIt) {
@@ -128,25 +138,11 @@ TEST(CollectionStage, AModelMissingFromTheConfigIsAnError) {
 TEST(CollectionStage, TheThirdModelsAnswersAreAllItHoldsBesidesEachPairsOwn) {
   // k = 2 of 12 models: the stage asks the third-model source for the pairs of its k + 2 models
   // only; a source that gives just those yields the same answers as one that gives every pair.
-  RunConfig config;
-  for (int m = 0; m < 12; ++m) config.models.push_back({"m" + std::to_string(m), "", "", "animal"});
+  RunConfig config = models_config(12);
   config.collection.consistency.max_third_models = 2;
   config.collection.consistency.min_support = 1;
   config.collection.consistency.direct_weight = 1;  // two agreeing third models outvote it
-  std::vector<AnsweredPair> totals;
-  const auto labels = std::make_shared<const std::vector<std::string>>(
-      std::vector<std::string>{"head_junction", "nose", "left_ear", "right_ear"});
-  for (int a = 0; a < 12; ++a) {
-    for (int b = a + 1; b < 12; ++b) {
-      AnsweredPair r;
-      r.a = "m" + std::to_string(a);
-      r.b = "m" + std::to_string(b);
-      r.scored = true;
-      r.answer = {{{0, 0, 10}, {1, 1, 9}, {2, 2, 8}, {3, 3, 7}}, 4, 1, 4, 1, labels, labels};
-      if ((a + b) % 3 == 0) r.answer.pairs = {{0, 0, 10}, {1, 1, 9}, {2, 3, 8}, {3, 2, 7}};
-      totals.push_back(r);
-    }
-  }
+  const std::vector<AnsweredPair> totals = star_answers(12, [](int a, int b) { return (a + b) % 3 == 0; });
   const std::vector<std::string> thirds = collection_third_models(config, records(config));
   ASSERT_EQ(thirds.size(), 4u);
   std::vector<std::string> asked_for;
