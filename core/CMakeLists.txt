@@ -19,6 +19,7 @@ set(EVBATCH_CORE_SOURCES
   src/compatible_skeletons.cpp
   src/collection_consistency.cpp
   src/simplify_skeleton.cpp
+  src/consensus_skeleton.cpp
 )
 add_library(evbatch_core STATIC ${EVBATCH_CORE_SOURCES})
 add_library(evbatch::core ALIAS evbatch_core)

@@ -7,8 +7,10 @@
 #include <chrono>
 #include <cstring>
 #include <filesystem>
+#include <optional>
 #include <system_error>
 
+#include "evbatch/core/consensus_skeleton.h"
 #include "evbatch/eval/label_feature_nodes.h"
 #include "evbatch/eval/landmarks.h"
 #include "evbatch/mesh/read_mesh.h"
@@ -49,6 +51,63 @@ SkeletonGraph take_payload(PreparedModel& model, const std::string& text, const 
   model.bbox_diagonal = payload.at("input_check").at("bbox_diagonal").get<double>();
   model.extraction = std::move(payload);
   model.raw_skeleton_nodes = raw.node_count();
+  return raw;
+}
+
+// One extraction with `options`: the cache, else a fresh child process (stored in the cache);
+// a corrupt entry is reported in cache_problem and recomputed. Fills the model's extraction
+// fields; nullopt with the model failed ("skeleton") when the child or its payload fails.
+std::optional<SkeletonGraph> raw_skeleton(PreparedModel& model,
+                                          const mesh::SkeletonExtractionOptions& options,
+                                          const std::string& mesh_hash, std::uint64_t mesh_bytes,
+                                          const ModelStageContext& context) {
+  const RunConfig& config = *context.config;
+  const ModelSpec& spec = model.spec;
+  model.cache_key = skeleton_cache_key(mesh_hash, options);
+  const SkeletonCache::LoadResult cached =
+      context.cache != nullptr ? context.cache->load(model.cache_key) : SkeletonCache::LoadResult{};
+  if (cached.status == SkeletonCache::LoadResult::kHit) {
+    try {
+      SkeletonGraph raw = take_payload(model, cached.payload, context.cache->entry_path(model.cache_key));
+      model.cache_hit = true;
+      return raw;
+    } catch (const std::exception& e) {
+      model.cache_problem = std::string(e.what()) + " (recomputed)";
+    }
+  } else if (cached.status == SkeletonCache::LoadResult::kCorrupt) {
+    model.cache_problem = cached.problem + " (recomputed)";
+  }
+  ChildLimits limits;
+  limits.timeout_seconds = config.skeleton.extraction_timeout_seconds;
+  limits.memory_bytes = config.skeleton.extraction_memory_bytes(mesh_bytes);
+  const ChildExtraction child =
+      extract_in_child_process(context.executable, spec.mesh, options, limits, context.scratch_dir);
+  model.extraction_seconds = child.seconds;
+  model.extracted = true;
+  auto failed = [&](std::string error) -> std::optional<SkeletonGraph> {
+    model.ok = false;
+    model.failed_stage = "skeleton";
+    model.error = std::move(error);
+    return std::nullopt;
+  };
+  if (!child.ok) return failed(child.error);
+  SkeletonGraph raw;
+  try {
+    raw = take_payload(model, child.payload, spec.mesh);
+  } catch (const std::exception& e) {
+    return failed(e.what());
+  }
+  if (context.cache != nullptr) {
+    // A cache that cannot take the entry costs a recomputation next time, not this model; a
+    // full disk stops the run (DiskFullError).
+    try {
+      context.cache->store(model.cache_key, child.payload);
+    } catch (const std::system_error& e) {
+      if (is_disk_full_errno(e.code().value())) throw DiskFullError(context.cache->directory(), e.what());
+      model.cache_problem += (model.cache_problem.empty() ? "" : "; ") +
+                             std::string("skeleton not cached: ") + e.what();
+    }
+  }
   return raw;
 }
 }  // namespace
@@ -144,60 +203,90 @@ PreparedModel prepare_model(const ModelSpec& spec, const ModelStageContext& cont
   } catch (const std::exception& e) {
     return fail(std::move(model), "mesh", e.what());
   }
-  model.cache_key = skeleton_cache_key(mesh_hash, extraction);
-
-  // Skeleton: cache, else a fresh child process; a corrupt entry is reported and recomputed.
-  bool have_payload = false;
-  SkeletonGraph raw_skeleton;
-  const SkeletonCache::LoadResult cached =
-      context.cache != nullptr ? context.cache->load(model.cache_key) : SkeletonCache::LoadResult{};
-  if (cached.status == SkeletonCache::LoadResult::kHit) {
+  // Skeleton: each run from the cache, else a fresh child process; a corrupt entry is reported
+  // and recomputed. With consensus runs, the model keeps the chosen run's extraction record.
+  const int runs = config.skeleton.consensus_runs;
+  std::vector<PreparedModel> members;
+  std::vector<int> run_numbers;  // members[i] is run run_numbers[i]
+  std::vector<SkeletonGraph> simplified_runs;
+  std::vector<SimplifySkeletonResult> simplified_results;
+  nlohmann::json failed_runs = nlohmann::json::array();
+  double extraction_seconds = 0.0, simplify_seconds = 0.0;
+  bool all_hits = true, any_extracted = false;
+  std::string cache_problems;
+  for (int run = 0; run < runs; ++run) {
+    mesh::SkeletonExtractionOptions options = extraction;
+    options.remesh.refine_factor += run;
+    PreparedModel member;
+    member.spec = spec;
+    std::optional<SkeletonGraph> raw =
+        raw_skeleton(member, options, mesh_hash, mesh_bytes, context);
+    extraction_seconds += member.extraction_seconds;
+    all_hits = all_hits && member.cache_hit;
+    any_extracted = any_extracted || member.extracted;
+    if (!member.cache_problem.empty()) {
+      cache_problems += (cache_problems.empty() ? "" : "; ") + member.cache_problem;
+    }
+    if (!raw) {
+      if (runs == 1) return member;  // failed in raw_skeleton, with its stage and reason
+      failed_runs.push_back({{"run", run}, {"error", member.error}});
+      continue;
+    }
+    const auto simplify_start = std::chrono::steady_clock::now();
     try {
-      raw_skeleton = take_payload(model, cached.payload, context.cache->entry_path(model.cache_key));
-      model.cache_hit = have_payload = true;
+      simplified_results.push_back(simplify_skeleton(*raw, config.skeleton.simplify));
+      simplify_seconds += seconds_since(simplify_start);
     } catch (const std::exception& e) {
-      model.cache_problem = std::string(e.what()) + " (recomputed)";
+      std::string error = spec.mesh + ": " + e.what();
+      if (runs == 1) return fail(std::move(member), "features", std::move(error));
+      failed_runs.push_back({{"run", run}, {"error", std::move(error)}});
+      continue;
     }
-  } else if (cached.status == SkeletonCache::LoadResult::kCorrupt) {
-    model.cache_problem = cached.problem + " (recomputed)";
+    simplified_runs.push_back(simplified_results.back().skeleton);
+    members.push_back(std::move(member));
+    run_numbers.push_back(run);
   }
-  if (!have_payload) {
-    ChildLimits limits;
-    limits.timeout_seconds = config.skeleton.extraction_timeout_seconds;
-    limits.memory_bytes = config.skeleton.extraction_memory_bytes(mesh_bytes);
-    const ChildExtraction child =
-        extract_in_child_process(context.executable, spec.mesh, extraction, limits, context.scratch_dir);
-    model.extraction_seconds = child.seconds;
-    model.extracted = true;
-    if (!child.ok) return fail(std::move(model), "skeleton", child.error);
-    try {
-      raw_skeleton = take_payload(model, child.payload, spec.mesh);
-    } catch (const std::exception& e) {
-      return fail(std::move(model), "skeleton", e.what());
-    }
-    if (context.cache != nullptr) {
-      // A cache that cannot take the entry costs a recomputation next time, not this model; a
-      // full disk stops the run (DiskFullError).
-      try {
-        context.cache->store(model.cache_key, child.payload);
-      } catch (const std::system_error& e) {
-        if (is_disk_full_errno(e.code().value())) throw DiskFullError(context.cache->directory(), e.what());
-        model.cache_problem += (model.cache_problem.empty() ? "" : "; ") +
-                               std::string("skeleton not cached: ") + e.what();
-      }
-    }
+  if (members.empty()) {
+    model.extraction_seconds = extraction_seconds;
+    model.extracted = any_extracted;
+    return fail(std::move(model), "skeleton",
+                "every consensus run failed; run 0: " + failed_runs.at(0).at("error").get<std::string>());
   }
+  std::size_t chosen = 0;
+  nlohmann::json consensus;
+  if (runs > 1) {
+    ConsensusSkeletonOptions consensus_options;
+    consensus_options.match_radius = config.skeleton.consensus_radius * members[0].bbox_diagonal;
+    const ConsensusSkeletonResult picked = consensus_skeleton(simplified_runs, consensus_options);
+    chosen = static_cast<std::size_t>(picked.chosen);
+    consensus = {{"runs", runs},
+                 {"kept_runs", run_numbers},
+                 {"chosen_run", run_numbers[chosen]},
+                 {"disagreement", picked.disagreement},
+                 {"failed_runs", failed_runs}};
+  }
+  PreparedModel& kept = members[chosen];
+  model.cache_key = kept.cache_key;
+  model.extraction = std::move(kept.extraction);
+  if (runs > 1) model.extraction["consensus"] = std::move(consensus);
+  model.display_mesh = std::move(kept.display_mesh);
+  model.bbox_diagonal = kept.bbox_diagonal;
+  model.raw_skeleton_nodes = kept.raw_skeleton_nodes;
+  model.cache_hit = all_hits;
+  model.extracted = any_extracted;
+  model.extraction_seconds = extraction_seconds;
+  model.cache_problem = cache_problems;
 
   const auto start = std::chrono::steady_clock::now();
   try {
-    model.simplified = simplify_skeleton(raw_skeleton, config.skeleton.simplify);
+    model.simplified = std::move(simplified_results[chosen]);
     FeatureGraphResult built = build_feature_graph(model.simplified.skeleton, config.skeleton.features);
     model.features = std::move(built.graph);
     model.mds = built.mds;
   } catch (const std::exception& e) {
     return fail(std::move(model), "features", spec.mesh + ": " + e.what());
   }
-  model.feature_seconds = seconds_since(start);
+  model.feature_seconds = simplify_seconds + seconds_since(start);
 
   if (!spec.landmarks.empty()) {
     try {

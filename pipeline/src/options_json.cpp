@@ -32,6 +32,7 @@ void describe(V& v, mesh::RemeshOptions& o) {
   v("relaxation_steps", o.relaxation_steps);
   v("adaptive", o.adaptive);
   v("refine_factor", o.refine_factor);
+  v("thickness_range", o.thickness_range);
 }
 template <class V>
 void describe(V& v, mesh::McfSkeletonOptions& o) {
@@ -99,6 +100,8 @@ void describe(V& v, SkeletonStageOptions& o) {
   describe(v, o.extraction);  // its fields sit at this level: repair, remesh, mcf, display
   v.object("simplify", o.simplify);
   v.object("features", o.features);
+  v("consensus_runs", o.consensus_runs);
+  v("consensus_radius", o.consensus_radius);
   v("extraction_timeout_seconds", o.extraction_timeout_seconds);
   v("max_mesh_megabytes", o.max_mesh_megabytes);
   v("extraction_memory_megabytes", o.extraction_memory_megabytes);
@@ -363,6 +366,10 @@ void SkeletonStageOptions::validate() const {
       throw std::invalid_argument(std::string(name) + " must be a positive number");
     }
   };
+  if (consensus_runs < 1 || consensus_runs > 9) {
+    throw std::invalid_argument("consensus_runs must be 1..9");
+  }
+  positive(consensus_radius, "consensus_radius");
   positive(extraction_timeout_seconds, "extraction_timeout_seconds");
   positive(max_mesh_megabytes, "max_mesh_megabytes");
   positive(extraction_memory_cap_megabytes, "extraction_memory_cap_megabytes");

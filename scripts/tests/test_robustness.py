@@ -437,6 +437,30 @@ class RobustnessDriver(unittest.TestCase):
         result = self.run_driver(outs[0], "--seed", "6")
         self.assertIn("(0 reused)", result.stderr)
 
+    def test_set_options_reach_every_run_clean_included(self):
+        out = os.path.join(self.dir, "r")
+        options = {"skeleton": {"consensus_runs": 3}, "eval": {"tau": 0.2}}
+        result = self.run_driver(out, "--set", json.dumps(options))
+        self.assertEqual(result.returncode, 0, result.stderr)
+        with open(os.path.join(out, "clean", "config.json")) as f:
+            clean = json.load(f)
+        self.assertEqual(clean["skeleton"], {"consensus_runs": 3})
+        self.assertEqual(clean["eval"], {"tau": 0.2})  # merged member by member
+        self.assertEqual(clean["models"][0]["mesh"], os.path.join(self.dir, "set", "a.off"))
+        with open(os.path.join(out, "variants", "noise", "config.json")) as f:
+            variant = json.load(f)
+        self.assertEqual(variant["skeleton"], {"consensus_runs": 3})
+        with open(os.path.join(out, "robustness.json")) as f:
+            report = json.load(f)
+        self.assertEqual(report["set"], options)
+        with open(os.path.join(out, "robustness.md")) as f:
+            self.assertIn('set {"eval": {"tau": 0.2}, "skeleton": {"consensus_runs": 3}}', f.read())
+        for bad in ("[1]", "{nope"):
+            with self.subTest(set=bad):
+                result = self.run_driver(os.path.join(self.dir, "bad"), "--set", bad)
+                self.assertEqual(result.returncode, 2)
+                self.assertIn("--set", result.stderr)
+
     def test_missing_coverage_fails_clearly(self):
         result = self.run_driver(os.path.join(self.dir, "r"), env={"FAKE_NO_COVERAGE": "1"})
         self.assertEqual(result.returncode, 1)

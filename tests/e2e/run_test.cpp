@@ -7,6 +7,7 @@
 #include <fstream>
 #include <signal.h>
 
+#include <algorithm>
 #include <chrono>
 #include <functional>
 #include <set>
@@ -312,6 +313,67 @@ TEST(E2eRun, ARebuiltBinaryReusesTheSkeletonCache) {
   EXPECT_EQ(second.at("extractions").get<int>(), 0);
   EXPECT_EQ(second.at("cache_hits").get<int>(), 2);
   EXPECT_TRUE(same_outputs(dir / "first", dir / "second"));
+}
+
+TEST(E2eRun, ConsensusRunsAreCachedEachAndRunZeroIsTheSingleRun) {
+  REQUIRE_ZOO(meshes);
+  TempDir dir("consensus");
+  const json models = json::array(
+      {model_entry("cow", meshes / "cow.off", zoo_landmarks("cow"), "quadruped"),
+       model_entry("triceratops", meshes / "triceratops.off", zoo_landmarks("triceratops"),
+                   "quadruped")});
+  const fs::path single = write_run_config(dir.path(), models, "consensus");
+  json config = read_json(single);
+  config["skeleton"] = {{"consensus_runs", 3}};
+  const fs::path three = dir / "three.json";
+  write_bytes(three, config.dump(2) + "\n");
+  const fs::path cache = dir / "cache";
+
+  const json first = run_ok(run_args(three, dir / "three", cache, 2), dir / "logs", dir / "three");
+  ASSERT_FALSE(first.empty());
+  EXPECT_EQ(first.at("extractions").get<int>(), 2);  // models extracted, each three times
+  EXPECT_EQ(count_files(cache, ".skel"), 6);
+  std::vector<int> chosen;
+  for (const json& m : read_json(dir / "three" / "models.json")) {
+    SCOPED_TRACE(m.at("id").get<std::string>());
+    const json& c = m.at("extraction").at("consensus");
+    EXPECT_EQ(c.at("runs"), 3);
+    EXPECT_EQ(c.at("kept_runs"), json::array({0, 1, 2}));
+    EXPECT_TRUE(c.at("failed_runs").empty());
+    const json& d = c.at("disagreement");
+    ASSERT_EQ(d.size(), 3u);
+    std::vector<int> total(3, 0);
+    for (int i = 0; i < 3; ++i) {
+      EXPECT_EQ(d[i][i], 0);
+      for (int j = 0; j < 3; ++j) {
+        EXPECT_EQ(d[i][j], d[j][i]);
+        total[i] += d[i][j].get<int>();
+      }
+    }
+    // The chosen run has the least disagreement, the lowest such run on a tie.
+    const int pick = c.at("chosen_run").get<int>();
+    chosen.push_back(pick);
+    EXPECT_EQ(pick, static_cast<int>(std::min_element(total.begin(), total.end()) - total.begin()));
+  }
+
+  // One run reuses run 0's cache entries and has no consensus record; a model whose consensus
+  // was run 0 has the single run's skeleton, byte for byte.
+  const json one = run_ok(run_args(single, dir / "one", cache, 2), dir / "logs", dir / "one");
+  EXPECT_EQ(one.at("extractions").get<int>(), 0);
+  const json one_models = read_json(dir / "one" / "models.json");
+  for (std::size_t k = 0; k < one_models.size(); ++k) {
+    const std::string id = one_models[k].at("id").get<std::string>();
+    EXPECT_FALSE(one_models[k].at("extraction").contains("consensus")) << id;
+    if (chosen.at(k) != 0) continue;
+    EXPECT_EQ(read_bytes(dir / "one" / "skeletons" / (id + ".json")),
+              read_bytes(dir / "three" / "skeletons" / (id + ".json")))
+        << id;
+  }
+
+  // A rerun is all cache hits and the same outputs.
+  const json again = run_ok(run_args(three, dir / "again", cache, 1), dir / "logs", dir / "again");
+  EXPECT_EQ(again.at("extractions").get<int>(), 0);
+  EXPECT_TRUE(same_outputs(dir / "three", dir / "again"));
 }
 
 TEST(E2eRun, BrokenMeshAndBrokenAnnotationAmongGoodModels) {

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <set>
 #include <stdexcept>
 
@@ -187,6 +188,59 @@ TEST(RemeshMesh, ReachesTheVertexBudgetAndStaysClosed) {
     EXPECT_EQ(again.mesh.vertices, result.mesh.vertices);
     EXPECT_EQ(again.mesh.triangles, result.mesh.triangles);
   }
+}
+
+// Mean length of the edges whose midpoint satisfies `where`.
+template <class Where>
+double mean_edge_length(const TriangleMesh& mesh, Where where) {
+  double sum = 0.0;
+  int count = 0;
+  for (const auto& t : mesh.triangles) {
+    for (int k = 0; k < 3; ++k) {
+      const Eigen::Vector3d& p = mesh.vertices[t[k]];
+      const Eigen::Vector3d& q = mesh.vertices[t[(k + 1) % 3]];
+      if (!where(0.5 * (p + q))) continue;
+      sum += (p - q).norm();
+      ++count;
+    }
+  }
+  return count > 0 ? sum / count : 0.0;
+}
+
+TEST(RemeshMesh, ThicknessSizingSpendsTheBudgetOnThinParts) {
+  // A flat ellipsoid: 0.4 thick at its centre, thinning to nothing towards x = +-3.
+  const TriangleMesh mesh = ellipsoid(3, 1, 0.2, 40, 60);
+  RemeshOptions options;
+  options.target_vertices = 800;
+  options.thickness_range = 8.0;
+  const RemeshResult result = remesh_mesh(mesh, options);
+  ASSERT_TRUE(result.remeshed) << result.note;
+  EXPECT_NEAR(result.vertices_after, 800, 800 * 0.05);
+  EXPECT_TRUE(check_mesh(result.mesh).closed_manifold_single_component());
+  // Every inward ray of a closed surface meets its other side; the median is about the
+  // ellipsoid's typical thickness (between its rim's and its centre's 0.4).
+  EXPECT_EQ(result.rays_missed_share, 0.0);
+  EXPECT_GT(result.median_thickness, 0.05);
+  EXPECT_LT(result.median_thickness, 0.4);
+  const auto tips = [](const Eigen::Vector3d& p) { return std::abs(p.x()) > 2.4; };
+  const auto centre = [](const Eigen::Vector3d& p) { return std::abs(p.x()) < 1.0; };
+  const double tip_edges = mean_edge_length(result.mesh, tips);
+  const double centre_edges = mean_edge_length(result.mesh, centre);
+  ASSERT_GT(tip_edges, 0.0);
+  EXPECT_LT(tip_edges, 0.7 * centre_edges) << "tips " << tip_edges << ", centre " << centre_edges;
+  // At range 1 every thickness is clamped to the median: plain shortest-edge-first collapse,
+  // which spends the budget evenly.
+  options.thickness_range = 1.0;
+  const RemeshResult even = remesh_mesh(mesh, options);
+  ASSERT_TRUE(even.remeshed) << even.note;
+  EXPECT_GT(mean_edge_length(even.mesh, tips), 0.7 * mean_edge_length(even.mesh, centre));
+  // Deterministic.
+  options.thickness_range = 8.0;
+  const RemeshResult again = remesh_mesh(mesh, options);
+  EXPECT_EQ(again.mesh.vertices, result.mesh.vertices);
+  EXPECT_EQ(again.mesh.triangles, result.mesh.triangles);
+  options.thickness_range = 0.5;
+  EXPECT_THROW(options.validate(), std::invalid_argument);
 }
 
 TEST(RemeshMesh, OffPassesThrough) {

@@ -29,6 +29,13 @@ struct RemeshOptions {
   // Adaptive: the fine isotropic remesh has about refine_factor x target_vertices vertices
   // before the edge collapse (dimensionless, >= 1).
   double refine_factor = 4.0;
+  // Adaptive: 0 spends the budget by Lindstrom-Turk cost (where the surface bends). > 0 spends it
+  // by local thickness instead: the collapse order is edge length relative to the surface's
+  // thickness at the edge (the distance along the inward normal to the opposite side, smoothed
+  // over two rings), clamped to [median / thickness_range, median]; so parts thinner than the
+  // median (ears, tails, a nose) get up to thickness_range x shorter edges, whatever the source
+  // tessellation was. Dimensionless, 0 or >= 1.
+  double thickness_range = 0.0;
 
   // Throws std::invalid_argument naming the field for a value out of range.
   void validate() const;
@@ -41,6 +48,10 @@ struct RemeshResult {
   double target_edge_length = 0.0;  // model units; 0 when off
   int vertices_before = 0;
   int vertices_after = 0;
+  // Thickness sizing: the median vertex thickness (model units) and the share of the fine
+  // mesh's vertices whose inward ray found no opposite side (they take the median); 0 otherwise.
+  double median_thickness = 0.0;
+  double rays_missed_share = 0.0;
   double seconds = 0.0;
 };
 
