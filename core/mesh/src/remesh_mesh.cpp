@@ -18,9 +18,9 @@
 #include <chrono>
 #include <cmath>
 #include <optional>
-#include <vector>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "evbatch/mesh/check_mesh.h"
 #include "internal/surface_mesh.h"
@@ -57,7 +57,6 @@ Thickness vertex_thickness(Mesh& mesh, double range) {
   Thickness result;
   result.map = mesh.add_property_map<Vertex, double>("v:evbatch_thickness", 0.0).first;
   Tree tree(faces(mesh).first, faces(mesh).second, mesh);
-  tree.accelerate_distance_queries();
   std::vector<double> raw(mesh.number_of_vertices(), -1.0);
   for (Vertex v : mesh.vertices()) {
     const Kernel::Vector_3 normal = PMP::compute_vertex_normal(v, mesh);
