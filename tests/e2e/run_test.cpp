@@ -282,16 +282,21 @@ TEST(E2eRun, WithoutPairFilesTheDatabaseAndTablesAreTheSame) {
   EXPECT_EQ(read_bytes(dir / "b" / "results.sqlite"), finished);
 }
 
+// Two of the small zoo quadrupeds with their landmarks.
+json cow_and_triceratops(const fs::path& meshes) {
+  return json::array(
+      {model_entry("cow", meshes / "cow.off", zoo_landmarks("cow"), "quadruped"),
+       model_entry("triceratops", meshes / "triceratops.off", zoo_landmarks("triceratops"),
+                   "quadruped")});
+}
+
 // Skeletons do not depend on the executable (MCF's order is heap-independent), so the cache key
 // holds no executable hash: another build, here a copy of the binary with other bytes, reuses
 // every cached skeleton and writes the same outputs.
 TEST(E2eRun, ARebuiltBinaryReusesTheSkeletonCache) {
   REQUIRE_ZOO(meshes);
   TempDir dir("rebuilt");
-  const json models = json::array(
-      {model_entry("cow", meshes / "cow.off", zoo_landmarks("cow"), "quadruped"),
-       model_entry("triceratops", meshes / "triceratops.off", zoo_landmarks("triceratops"),
-                   "quadruped")});
+  const json models = cow_and_triceratops(meshes);
   const fs::path config = write_run_config(dir.path(), models, "rebuilt");
   const fs::path cache = dir / "cache";
   const json first = run_ok(run_args(config, dir / "first", cache, 2), dir / "logs", dir / "first");
@@ -318,10 +323,7 @@ TEST(E2eRun, ARebuiltBinaryReusesTheSkeletonCache) {
 TEST(E2eRun, ConsensusRunsAreCachedEachAndRunZeroIsTheSingleRun) {
   REQUIRE_ZOO(meshes);
   TempDir dir("consensus");
-  const json models = json::array(
-      {model_entry("cow", meshes / "cow.off", zoo_landmarks("cow"), "quadruped"),
-       model_entry("triceratops", meshes / "triceratops.off", zoo_landmarks("triceratops"),
-                   "quadruped")});
+  const json models = cow_and_triceratops(meshes);
   const fs::path single = write_run_config(dir.path(), models, "consensus");
   json config = read_json(single);
   config["skeleton"] = {{"consensus_runs", 3}};
