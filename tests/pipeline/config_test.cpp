@@ -262,6 +262,11 @@ TEST_F(ConfigTest, EveryStagesOptionsAreValidatedAtLoad) {
            Case{R"("skeleton": {"features": {"mds": {"max_iterations": -1}}})",
                 "/skeleton/features/mds/max_iterations", "must be >= 0"},
            Case{R"("eval": {"tau": -0.5})", "/eval/tau", "finite and > 0"},
+           Case{R"("skeleton": {"consensus_runs": 0})", "/skeleton/consensus_runs", "consensus_runs must be 1..9"},
+           Case{R"("skeleton": {"consensus_radius": 0})", "/skeleton/consensus_radius",
+                "consensus_radius must be a positive number"},
+           Case{R"("skeleton": {"remesh": {"thickness_range": 0.5}})", "/skeleton/remesh",
+                "thickness_range must be 0 (off) or a finite number >= 1"},
        }) {
     expect_error(config_with(kTwoModels, std::string(", ") + c.options), c.json_path, c.problem);
   }
