@@ -208,8 +208,7 @@ PreparedModel prepare_model(const ModelSpec& spec, const ModelStageContext& cont
   const int runs = config.skeleton.consensus_runs;
   std::vector<PreparedModel> members;
   std::vector<int> run_numbers;  // members[i] is run run_numbers[i]
-  std::vector<SkeletonGraph> simplified_runs;
-  std::vector<SimplifySkeletonResult> simplified_results;
+  std::vector<SimplifySkeletonResult> simplified_results;  // members[i]'s simplification
   nlohmann::json failed_runs = nlohmann::json::array();
   double extraction_seconds = 0.0, simplify_seconds = 0.0;
   bool all_hits = true, any_extracted = false;
@@ -242,7 +241,6 @@ PreparedModel prepare_model(const ModelSpec& spec, const ModelStageContext& cont
       failed_runs.push_back({{"run", run}, {"error", std::move(error)}});
       continue;
     }
-    simplified_runs.push_back(simplified_results.back().skeleton);
     members.push_back(std::move(member));
     run_numbers.push_back(run);
   }
@@ -257,6 +255,8 @@ PreparedModel prepare_model(const ModelSpec& spec, const ModelStageContext& cont
   if (runs > 1) {
     ConsensusSkeletonOptions consensus_options;
     consensus_options.match_radius = config.skeleton.consensus_radius * members[0].bbox_diagonal;
+    std::vector<SkeletonGraph> simplified_runs;
+    for (const SimplifySkeletonResult& r : simplified_results) simplified_runs.push_back(r.skeleton);
     const ConsensusSkeletonResult picked = consensus_skeleton(simplified_runs, consensus_options);
     chosen = static_cast<std::size_t>(picked.chosen);
     consensus = {{"runs", runs},
