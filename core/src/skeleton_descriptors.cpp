@@ -8,6 +8,50 @@
 #include "evbatch/core/skeletal_geodesics.h"
 
 namespace evbatch {
+namespace {
+
+// The off-diagonal values of a symmetric matrix, sorted (each pair counted in both orders, which
+// leaves medians and mid-ranks as over the distinct pairs).
+std::vector<double> sorted_off_diagonal(const Eigen::MatrixXd& m) {
+  std::vector<double> values;
+  values.reserve(static_cast<std::size_t>(m.rows() * (m.rows() - 1)));
+  for (int i = 0; i < m.rows(); ++i) {
+    for (int j = 0; j < m.cols(); ++j) {
+      if (i != j) values.push_back(m(i, j));
+    }
+  }
+  std::sort(values.begin(), values.end());
+  return values;
+}
+
+Eigen::MatrixXd scale_path_radius(const Eigen::MatrixXd& raw, PathRadiusScale scale,
+                                  double* median) {
+  const std::vector<double> values = sorted_off_diagonal(raw);
+  const std::size_t n = values.size();
+  *median = n % 2 == 1 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
+  switch (scale) {
+    case PathRadiusScale::kMax:
+      return values.back() > 0.0 ? Eigen::MatrixXd(raw / values.back()) : raw;
+    case PathRadiusScale::kMedian:
+      return *median > 0.0 ? Eigen::MatrixXd(raw / *median) : raw;
+    case PathRadiusScale::kRank: {
+      Eigen::MatrixXd out = Eigen::MatrixXd::Zero(raw.rows(), raw.cols());
+      for (int i = 0; i < raw.rows(); ++i) {
+        for (int j = 0; j < raw.cols(); ++j) {
+          if (i == j) continue;
+          const auto below = std::lower_bound(values.begin(), values.end(), raw(i, j)) - values.begin();
+          const auto upto = std::upper_bound(values.begin(), values.end(), raw(i, j)) - values.begin();
+          // Each pair is counted in both orders: (below + upto) / 2 is twice its mid-rank + 1.
+          out(i, j) = static_cast<double>(below + upto) / (2.0 * static_cast<double>(n));
+        }
+      }
+      return out;
+    }
+  }
+  throw std::invalid_argument("skeleton descriptors: unknown path_radius_scale");
+}
+
+}  // namespace
 
 SkeletonDescriptors compute_skeleton_descriptors(const SkeletonGraph& graph,
                                                  const SkeletonDescriptorOptions& options) {
@@ -89,8 +133,7 @@ SkeletonDescriptors compute_skeleton_descriptors(const SkeletonGraph& graph,
   out.centricity.resize(f);
   for (int i = 0; i < f; ++i) out.centricity[i] = mean_geodesic[i] / out.max_mean_geodesic;
   out.path_length = raw_length / out.max_feature_geodesic;
-  out.path_radius =
-      out.max_path_radius > 0.0 ? Eigen::MatrixXd(raw_radius / out.max_path_radius) : raw_radius;
+  out.path_radius = scale_path_radius(raw_radius, options.path_radius_scale, &out.median_path_radius);
   return out;
 }
 

@@ -3,14 +3,45 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <iterator>
 #include <limits>
 #include <set>
+#include <string>
 #include <type_traits>
+#include <utility>
 
 namespace evbatch::pipeline {
 namespace {
 
 using nlohmann::json;
+
+// The JSON names of an option enum's values, in one table per enum for reading and writing.
+template <class T>
+struct EnumNames;
+template <>
+struct EnumNames<SelectionRule> {
+  static constexpr std::pair<SelectionRule, const char*> kValues[] = {
+      {SelectionRule::kGreedy, "greedy"}, {SelectionRule::kAssignment, "assignment"}};
+};
+template <>
+struct EnumNames<PathRadiusScale> {
+  static constexpr std::pair<PathRadiusScale, const char*> kValues[] = {
+      {PathRadiusScale::kMax, "max"},
+      {PathRadiusScale::kMedian, "median"},
+      {PathRadiusScale::kRank, "rank"}};
+};
+
+// "expected \"a\", \"b\" or \"c\"" for an enum's names.
+template <class T>
+std::string expected_names() {
+  std::string out = "expected ";
+  const std::size_t n = std::size(EnumNames<T>::kValues);
+  for (std::size_t i = 0; i < n; ++i) {
+    out += (i == 0 ? "" : i + 1 == n ? " or " : ", ");
+    out += std::string("\"") + EnumNames<T>::kValues[i].second + "\"";
+  }
+  return out;
+}
 
 // Field lists, one per struct; the reader and writer below are visitors over them.
 template <class V>
@@ -67,6 +98,7 @@ void describe(V& v, SimplifySkeletonOptions& o) {
 template <class V>
 void describe(V& v, SkeletonDescriptorOptions& o) {
   v("length_weighted_path_radius", o.length_weighted_path_radius);
+  v("path_radius_scale", o.path_radius_scale);
 }
 template <class V>
 void describe(V& v, MdsOptions& o) {
@@ -210,11 +242,14 @@ class Reader {
     seen_.insert(name);
     if (it == object_.end()) return;
     const std::string path = path_ + "/" + name;
-    if constexpr (std::is_same_v<T, SelectionRule>) {
-      if (!it->is_string() || (*it != "greedy" && *it != "assignment")) {
-        fail(path, "expected \"greedy\" or \"assignment\"");
-      }
-      value = *it == "greedy" ? SelectionRule::kGreedy : SelectionRule::kAssignment;
+    if constexpr (std::is_enum_v<T>) {
+      const auto* names = EnumNames<T>::kValues;
+      const auto* end = names + std::size(EnumNames<T>::kValues);
+      const auto* found = it->is_string() ? std::find_if(names, end, [&](const auto& entry) {
+        return *it == entry.second;
+      }) : end;
+      if (found == end) fail(path, expected_names<T>());
+      value = found->first;
     } else if constexpr (std::is_same_v<T, bool>) {
       if (!it->is_boolean()) fail(path, "expected true or false");
       value = it->get<bool>();
@@ -282,8 +317,11 @@ class Writer {
  public:
   template <class T>
   void operator()(const char* name, T& value) {
-    if constexpr (std::is_same_v<T, SelectionRule>) {
-      out[name] = value == SelectionRule::kGreedy ? "greedy" : "assignment";
+    if constexpr (std::is_enum_v<T>) {
+      const auto* names = EnumNames<T>::kValues;
+      out[name] = std::find_if(names, names + std::size(EnumNames<T>::kValues),
+                               [&](const auto& entry) { return entry.first == value; })
+                      ->second;
     } else {
       out[name] = value;
     }

@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <vector>
+
 #include "evbatch/core/skeletal_geodesics.h"
 #include "test_graphs.h"
 
@@ -40,6 +43,50 @@ TEST(SkeletonDescriptors, UniformNodeAverageOption) {
   // tip1-tip2 passes nodes 1, 0, 2: (0.5 + 1 + 0.25) / 3.
   const double r12 = 1.75 / 3.0;
   EXPECT_NEAR(d.path_radius(1, 2) * d.max_path_radius, r12, 1e-15);
+}
+
+TEST(SkeletonDescriptors, PathRadiusScalesDivideByTheMedianOrRank) {
+  const SkeletonGraph g = testing::make_y_graph();
+  const SkeletonDescriptors by_max = compute_skeleton_descriptors(g);
+  const Eigen::MatrixXd raw = by_max.path_radius * by_max.max_path_radius;
+  std::vector<double> pairs;  // the 6 pairs of distinct features
+  for (int i = 0; i < 4; ++i) {
+    for (int j = i + 1; j < 4; ++j) pairs.push_back(raw(i, j));
+  }
+  std::sort(pairs.begin(), pairs.end());
+  const double median = 0.5 * (pairs[2] + pairs[3]);
+  EXPECT_NEAR(by_max.median_path_radius, median, 1e-15);
+  EXPECT_DOUBLE_EQ(pairs.back(), by_max.max_path_radius);  // the paper's scale
+
+  SkeletonDescriptorOptions options;
+  options.path_radius_scale = PathRadiusScale::kMedian;
+  const SkeletonDescriptors by_median = compute_skeleton_descriptors(g, options);
+  options.path_radius_scale = PathRadiusScale::kRank;
+  const SkeletonDescriptors by_rank = compute_skeleton_descriptors(g, options);
+  for (int i = 0; i < 4; ++i) {
+    for (int j = 0; j < 4; ++j) {
+      if (i == j) {
+        EXPECT_EQ(by_rank.path_radius(i, j), 0.0);
+        continue;
+      }
+      EXPECT_NEAR(by_median.path_radius(i, j) * median, raw(i, j), 1e-15) << i << "," << j;
+      // Mid-rank among the 6 pairs, + 0.5: those below, plus half of the equal ones (itself too).
+      double below = 0.0;
+      for (const double v : pairs) below += v < raw(i, j) ? 1.0 : v == raw(i, j) ? 0.5 : 0.0;
+      EXPECT_NEAR(by_rank.path_radius(i, j), below / 6.0, 1e-15) << i << "," << j;
+    }
+  }
+  // Other descriptors do not depend on the radius scale.
+  EXPECT_EQ(by_rank.path_length, by_max.path_length);
+  EXPECT_EQ(by_rank.centricity, by_max.centricity);
+
+  // Every scale is unchanged by a uniform change of the radii; the rank by any increasing one
+  // that keeps the order of the path averages (here: doubling).
+  SkeletonGraph thicker = g;
+  for (auto& node : thicker.nodes) node.radius *= 2.0;
+  EXPECT_EQ(compute_skeleton_descriptors(thicker, options).path_radius, by_rank.path_radius);
+  options.path_radius_scale = PathRadiusScale::kMedian;
+  EXPECT_TRUE(compute_skeleton_descriptors(thicker, options).path_radius.isApprox(by_median.path_radius, 1e-15));
 }
 
 TEST(SkeletonDescriptors, GeodesicsFollowEdgesNotStraightLines) {

@@ -291,6 +291,13 @@ TEST_F(ConfigTest, WrongType) {
                "expected a number");
   expect_error(config_with(kTwoModels, R"(, "matching": {"voting": {"topology_check": 1}})"),
                "/matching/voting/topology_check", "expected true or false");
+  expect_error(config_with(kTwoModels, R"(, "matching": {"voting": {"selection": "best"}})"),
+               "/matching/voting/selection", R"(expected "greedy" or "assignment")");
+  expect_error(
+      config_with(kTwoModels,
+                  R"(, "skeleton": {"features": {"descriptors": {"path_radius_scale": 1}}})"),
+      "/skeleton/features/descriptors/path_radius_scale",
+      R"(expected "max", "median" or "rank")");
   expect_error(config_with(R"([{"id": 5, "mesh": "../meshes/cow.off"}])"), "/models/0/id",
                "non-empty string");
   expect_error(config_with(kTwoModels, R"(, "pairs": "some")"), "/pairs", "expected");
