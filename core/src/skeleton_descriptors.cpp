@@ -39,8 +39,10 @@ Eigen::MatrixXd scale_path_radius(const Eigen::MatrixXd& raw, PathRadiusScale sc
       for (int i = 0; i < raw.rows(); ++i) {
         for (int j = 0; j < raw.cols(); ++j) {
           if (i == j) continue;
-          const auto below = std::lower_bound(values.begin(), values.end(), raw(i, j)) - values.begin();
-          const auto upto = std::upper_bound(values.begin(), values.end(), raw(i, j)) - values.begin();
+          const auto below =
+              std::lower_bound(values.begin(), values.end(), raw(i, j)) - values.begin();
+          const auto upto =
+              std::upper_bound(values.begin(), values.end(), raw(i, j)) - values.begin();
           // Each pair is counted in both orders: (below + upto) / 2 is twice its mid-rank + 1.
           out(i, j) = static_cast<double>(below + upto) / (2.0 * static_cast<double>(n));
         }
@@ -133,7 +135,8 @@ SkeletonDescriptors compute_skeleton_descriptors(const SkeletonGraph& graph,
   out.centricity.resize(f);
   for (int i = 0; i < f; ++i) out.centricity[i] = mean_geodesic[i] / out.max_mean_geodesic;
   out.path_length = raw_length / out.max_feature_geodesic;
-  out.path_radius = scale_path_radius(raw_radius, options.path_radius_scale, &out.median_path_radius);
+  out.path_radius =
+      scale_path_radius(raw_radius, options.path_radius_scale, &out.median_path_radius);
   return out;
 }
 

@@ -6,6 +6,7 @@
 #include <iterator>
 #include <limits>
 #include <set>
+#include <stdexcept>
 #include <string>
 #include <type_traits>
 #include <utility>
@@ -41,6 +42,23 @@ std::string expected_names() {
     out += std::string("\"") + EnumNames<T>::kValues[i].second + "\"";
   }
   return out;
+}
+
+// The table entry whose name is `name` (a JSON string), or nullptr.
+template <class T>
+const std::pair<T, const char*>* enum_entry_named(const json& name) {
+  for (const auto& entry : EnumNames<T>::kValues) {
+    if (name.is_string() && name == entry.second) return &entry;
+  }
+  return nullptr;
+}
+
+template <class T>
+const char* enum_name(T value) {
+  for (const auto& entry : EnumNames<T>::kValues) {
+    if (entry.first == value) return entry.second;
+  }
+  throw std::logic_error("options: an enum value without a JSON name");
 }
 
 // Field lists, one per struct; the reader and writer below are visitors over them.
@@ -243,13 +261,9 @@ class Reader {
     if (it == object_.end()) return;
     const std::string path = path_ + "/" + name;
     if constexpr (std::is_enum_v<T>) {
-      const auto* names = EnumNames<T>::kValues;
-      const auto* end = names + std::size(EnumNames<T>::kValues);
-      const auto* found = it->is_string() ? std::find_if(names, end, [&](const auto& entry) {
-        return *it == entry.second;
-      }) : end;
-      if (found == end) fail(path, expected_names<T>());
-      value = found->first;
+      const auto* entry = enum_entry_named<T>(*it);
+      if (entry == nullptr) fail(path, expected_names<T>());
+      value = entry->first;
     } else if constexpr (std::is_same_v<T, bool>) {
       if (!it->is_boolean()) fail(path, "expected true or false");
       value = it->get<bool>();
@@ -318,10 +332,7 @@ class Writer {
   template <class T>
   void operator()(const char* name, T& value) {
     if constexpr (std::is_enum_v<T>) {
-      const auto* names = EnumNames<T>::kValues;
-      out[name] = std::find_if(names, names + std::size(EnumNames<T>::kValues),
-                               [&](const auto& entry) { return entry.first == value; })
-                      ->second;
+      out[name] = enum_name(value);
     } else {
       out[name] = value;
     }

@@ -80,13 +80,13 @@ TEST(SkeletonDescriptors, PathRadiusScalesDivideByTheMedianOrRank) {
   EXPECT_EQ(by_rank.path_length, by_max.path_length);
   EXPECT_EQ(by_rank.centricity, by_max.centricity);
 
-  // Every scale is unchanged by a uniform change of the radii; the rank by any increasing one
-  // that keeps the order of the path averages (here: doubling).
+  // Doubling every radius changes no scaled value (the ranks are not even rounded differently).
   SkeletonGraph thicker = g;
   for (auto& node : thicker.nodes) node.radius *= 2.0;
   EXPECT_EQ(compute_skeleton_descriptors(thicker, options).path_radius, by_rank.path_radius);
   options.path_radius_scale = PathRadiusScale::kMedian;
-  EXPECT_TRUE(compute_skeleton_descriptors(thicker, options).path_radius.isApprox(by_median.path_radius, 1e-15));
+  EXPECT_TRUE(compute_skeleton_descriptors(thicker, options)
+                  .path_radius.isApprox(by_median.path_radius, 1e-15));
 }
 
 TEST(SkeletonDescriptors, GeodesicsFollowEdgesNotStraightLines) {

@@ -41,7 +41,7 @@ struct SkeletonDescriptors {
   // Pairwise average radius along the shortest path, normalised by path_radius_scale (the
   // model's maximum by default: T2, eq. 2); 0 on the diagonal for kRank.
   Eigen::MatrixXd path_radius;
-  // Raw (model-unit) maxima used for the normalisations above, for diagnostics.
+  // Raw (model-unit) scales of the normalisations above, for diagnostics.
   double max_feature_geodesic = 0.0;
   double max_path_radius = 0.0;
   double median_path_radius = 0.0;  // over pairs of distinct features (model units)
