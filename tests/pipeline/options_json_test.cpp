@@ -61,6 +61,22 @@ TEST(OptionsJson, SkeletonStageRoundTrip) { expect_round_trip<SkeletonStageOptio
 TEST(OptionsJson, MatchingRoundTrip) { expect_round_trip<MatchingOptions>("matching"); }
 TEST(OptionsJson, EvalRoundTrip) { expect_round_trip<eval::LabellingOptions>("eval"); }
 
+// perturbed() leaves strings alone: every name of each option enum, read and written back.
+TEST(OptionsJson, EveryEnumNameRoundTrips) {
+  for (const char* name : {"max", "median", "rank"}) {
+    SkeletonStageOptions options;
+    const json in = {{"features", {{"descriptors", {{"path_radius_scale", name}}}}}};
+    read_options(in, "test", "/skeleton", options);
+    EXPECT_EQ(options_to_json(options).at("features").at("descriptors").at("path_radius_scale"),
+              name);
+  }
+  for (const char* name : {"greedy", "assignment"}) {
+    MatchingOptions options;
+    read_options(json{{"voting", {{"selection", name}}}}, "test", "/matching", options);
+    EXPECT_EQ(options_to_json(options).at("voting").at("selection"), name);
+  }
+}
+
 TEST(OptionsJson, ExtractionOptionsMatchTheStageOptionsSubset) {
   SkeletonStageOptions stage;
   stage.extraction.mcf.max_iterations = 77;
