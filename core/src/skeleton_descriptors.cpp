@@ -24,14 +24,17 @@ std::vector<double> sorted_off_diagonal(const Eigen::MatrixXd& m) {
   return values;
 }
 
-Eigen::MatrixXd scale_path_radius(const Eigen::MatrixXd& raw, PathRadiusScale scale,
+// The path radii normalised by `scale`, and the model's largest and median path radius. A
+// feature's "path" to itself is not a path: only pairs of distinct features set the scales.
+Eigen::MatrixXd scale_path_radius(const Eigen::MatrixXd& raw, PathRadiusScale scale, double* max,
                                   double* median) {
   const std::vector<double> values = sorted_off_diagonal(raw);
   const std::size_t n = values.size();
+  *max = values.back();
   *median = n % 2 == 1 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
   switch (scale) {
     case PathRadiusScale::kMax:
-      return values.back() > 0.0 ? Eigen::MatrixXd(raw / values.back()) : raw;
+      return *max > 0.0 ? Eigen::MatrixXd(raw / *max) : raw;
     case PathRadiusScale::kMedian:
       return *median > 0.0 ? Eigen::MatrixXd(raw / *median) : raw;
     case PathRadiusScale::kRank: {
@@ -122,21 +125,14 @@ SkeletonDescriptors compute_skeleton_descriptors(const SkeletonGraph& graph,
   }
   out.max_mean_geodesic = *std::max_element(mean_geodesic.begin(), mean_geodesic.end());
   out.max_feature_geodesic = raw_length.maxCoeff();
-  // A feature's "path" to itself is not a path: only pairs of distinct features set the scale.
-  out.max_path_radius = 0.0;
-  for (int i = 0; i < f; ++i) {
-    for (int j = 0; j < f; ++j) {
-      if (i != j) out.max_path_radius = std::max(out.max_path_radius, raw_radius(i, j));
-    }
-  }
   if (!(out.max_mean_geodesic > 0.0) || !(out.max_feature_geodesic > 0.0)) {
     throw std::invalid_argument("skeleton has zero extent: all feature nodes coincide");
   }
   out.centricity.resize(f);
   for (int i = 0; i < f; ++i) out.centricity[i] = mean_geodesic[i] / out.max_mean_geodesic;
   out.path_length = raw_length / out.max_feature_geodesic;
-  out.path_radius =
-      scale_path_radius(raw_radius, options.path_radius_scale, &out.median_path_radius);
+  out.path_radius = scale_path_radius(raw_radius, options.path_radius_scale, &out.max_path_radius,
+                                      &out.median_path_radius);
   return out;
 }
 

@@ -47,8 +47,9 @@ std::string expected_names() {
 // The table entry whose name is `name` (a JSON string), or nullptr.
 template <class T>
 const std::pair<T, const char*>* enum_entry_named(const json& name) {
+  if (!name.is_string()) return nullptr;
   for (const auto& entry : EnumNames<T>::kValues) {
-    if (name.is_string() && name == entry.second) return &entry;
+    if (name == entry.second) return &entry;
   }
   return nullptr;
 }
