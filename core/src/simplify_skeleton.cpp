@@ -116,10 +116,63 @@ bool find_sibling_branch(const WorkGraph& g, double ratio, int* terminal, Chain*
   return found;
 }
 
-// Shortest junction-to-junction path that should collapse; false when none.
-bool find_mergeable_pair(const WorkGraph& g, double ratio, int* junction, Chain* path) {
-  double best = std::numeric_limits<double>::infinity();
-  bool found = false;
+double total_length(const WorkGraph& g) {
+  double total = 0.0;  // every alive edge once
+  for (int v = 0; v < static_cast<int>(g.nodes.size()); ++v) {
+    if (!g.alive[v]) continue;
+    for (int w : g.neighbors[v]) total += w > v ? g.length(v, w) : 0.0;
+  }
+  return total;
+}
+
+// Terminal branches at junction `x` other than the one through `path_first`.
+int terminal_branches(const WorkGraph& g, int x, int path_first) {
+  int count = 0;
+  for (int first : g.neighbors[x]) {
+    if (first == path_first) continue;
+    if (g.degree(walk(g, x, first).end) == 1) ++count;
+  }
+  return count;
+}
+
+// Skeletal length of the part reachable from `x` without stepping onto `blocked` (the path's
+// first node): every edge between two reached nodes, once.
+double side_length(const WorkGraph& g, int x, int blocked) {
+  std::vector<char> reached(g.nodes.size(), 0);
+  reached[x] = 1;
+  std::vector<int> stack{x}, side;
+  while (!stack.empty()) {
+    const int v = stack.back();
+    stack.pop_back();
+    side.push_back(v);
+    for (int w : g.neighbors[v]) {
+      if (w == blocked || reached[w]) continue;
+      reached[w] = 1;
+      stack.push_back(w);
+    }
+  }
+  double length = 0.0;
+  for (int v : side) {
+    for (int w : g.neighbors[v]) length += (w > v && reached[w]) ? g.length(v, w) : 0.0;
+  }
+  return length;
+}
+
+// The path j ... e (its first node after j: j_first, before e: e_first) joins two girdles: each
+// end carries two terminal branches and each side of the path holds `share` of `total`.
+bool is_girdle_pair(const WorkGraph& g, int j, int e, int j_first, int e_first, double share,
+                    double total) {
+  if (!(share > 0.0)) return false;
+  if (terminal_branches(g, j, j_first) < 2 || terminal_branches(g, e, e_first) < 2) return false;
+  return side_length(g, j, j_first) >= share * total && side_length(g, e, e_first) >= share * total;
+}
+
+// Junction-to-junction paths under the merge bound, in scan order, with the junction each starts
+// from: those that join two girdles when `girdles`, the others otherwise.
+std::vector<Chain> mergeable_paths(const WorkGraph& g, const SimplifySkeletonOptions& options,
+                                   bool girdles, std::vector<int>* starts) {
+  std::vector<Chain> paths;
+  const double total = total_length(g);
   for (int j = 0; j < static_cast<int>(g.nodes.size()); ++j) {
     if (!g.alive[j] || g.degree(j) < 3) continue;
     for (int first : g.neighbors[j]) {
@@ -127,15 +180,29 @@ bool find_mergeable_pair(const WorkGraph& g, double ratio, int* junction, Chain*
       const int e = chain.end;
       if (e == j || e < j || g.degree(e) < 3) continue;  // loops, each pair once, junctions only
       const double local_radius = std::max(g.nodes[j].radius, g.nodes[e].radius);
-      if (chain.length < ratio * local_radius && chain.length < best) {
-        best = chain.length;
-        *junction = j;
-        *path = std::move(chain);
-        found = true;
-      }
+      if (!(chain.length < options.merge_ratio * local_radius)) continue;
+      const int e_first = chain.interior.empty() ? j : chain.interior.back();
+      if (is_girdle_pair(g, j, e, first, e_first, options.girdle_share, total) != girdles) continue;
+      paths.push_back(std::move(chain));
+      starts->push_back(j);
     }
   }
-  return found;
+  return paths;
+}
+
+// Shortest junction-to-junction path that should collapse (ties: scan order); false when none.
+bool find_mergeable_pair(const WorkGraph& g, const SimplifySkeletonOptions& options, int* junction,
+                         Chain* path) {
+  std::vector<int> starts;
+  std::vector<Chain> paths = mergeable_paths(g, options, /*girdles=*/false, &starts);
+  int best = -1;
+  for (int k = 0; k < static_cast<int>(paths.size()); ++k) {
+    if (best < 0 || paths[k].length < paths[best].length) best = k;
+  }
+  if (best < 0) return false;
+  *junction = starts[best];
+  *path = std::move(paths[best]);
+  return true;
 }
 
 // A pendant tip cluster beyond junction `j` through its neighbour `first`.
@@ -151,11 +218,7 @@ struct TipCluster {
 // The smallest-ratio cluster that should collapse; false when none.
 bool find_tip_cluster(const WorkGraph& g, double ratio_bound, TipCluster* best_cluster) {
   const int n = static_cast<int>(g.nodes.size());
-  double total_length = 0.0;  // every alive edge once
-  for (int v = 0; v < n; ++v) {
-    if (!g.alive[v]) continue;
-    for (int w : g.neighbors[v]) total_length += w > v ? g.length(v, w) : 0.0;
-  }
+  const double skeleton_length = total_length(g);
   bool found = false;
   for (int j = 0; j < n; ++j) {
     if (!g.alive[j] || g.degree(j) < 3) continue;
@@ -195,7 +258,7 @@ bool find_tip_cluster(const WorkGraph& g, double ratio_bound, TipCluster* best_c
       }
       // Pendant: the smaller side of the skeleton by length (a five-fingered hand has more
       // tips than the rest of a body, never more skeleton).
-      if (terminals < 2 || !(subtree_length < total_length - subtree_length)) continue;
+      if (terminals < 2 || !(subtree_length < skeleton_length - subtree_length)) continue;
       const double ratio = (distance[farthest] - distance[root]) / stem.length;
       if (ratio >= ratio_bound || (found && ratio >= best_cluster->ratio)) continue;
       TipCluster cluster;
@@ -222,6 +285,9 @@ void SimplifySkeletonOptions::validate() const {
     if (!std::isfinite(value) || value < 0.0) {
       throw std::invalid_argument(std::string("simplify_skeleton: ") + name + " must be finite and >= 0");
     }
+  }
+  if (!(girdle_share >= 0.0 && girdle_share <= 0.5)) {
+    throw std::invalid_argument("simplify_skeleton: girdle_share must be in [0, 0.5]");
   }
   if (max_operations < 0) throw std::invalid_argument("simplify_skeleton: max_operations must be >= 0");
 }
@@ -287,7 +353,7 @@ SimplifySkeletonResult simplify_skeleton(const SkeletonGraph& graph,
     }
     int junction = -1;
     if (options.merge_ratio > 0.0 &&
-        find_mergeable_pair(g, options.merge_ratio, &junction, &chain)) {
+        find_mergeable_pair(g, options, &junction, &chain)) {
       // Keep the more central (larger radius) junction: its position and radius stay exact.
       const int other = chain.end;
       const bool keep_other = g.nodes[other].radius > g.nodes[junction].radius;
@@ -324,6 +390,12 @@ SimplifySkeletonResult simplify_skeleton(const SkeletonGraph& graph,
       continue;
     }
     break;
+  }
+
+  if (options.merge_ratio > 0.0) {
+    std::vector<int> starts;
+    result.girdle_pairs_kept =
+        static_cast<int>(mergeable_paths(g, options, /*girdles=*/true, &starts).size());
   }
 
   // 3. Compact in input order.

@@ -322,7 +322,8 @@ json to_json(const ModelRecord& r) {
                            {"branches_pruned", s.branches_pruned},
                            {"junctions_merged", s.junctions_merged},
                            {"clusters_collapsed", s.clusters_collapsed},
-                           {"components_before", s.components_before}};
+                           {"components_before", s.components_before},
+                           {"girdle_pairs_kept", s.girdle_pairs_kept}};
   out["features"] = r.features;
   out["junctions"] = r.junctions;
   out["mds"] = {{"iterations", r.mds.iterations},
@@ -361,6 +362,7 @@ ModelRecord model_record_from_json(const json& j, const std::string& source) {
     t.junctions_merged = s.at("junctions_merged").get<int>();
     t.clusters_collapsed = s.at("clusters_collapsed").get<int>();
     t.components_before = s.at("components_before").get<int>();
+    t.girdle_pairs_kept = s.at("girdle_pairs_kept").get<int>();
     r.features = j.at("features").get<int>();
     r.junctions = j.at("junctions").get<int>();
     const json& mds = j.at("mds");

@@ -109,6 +109,7 @@ template <class V>
 void describe(V& v, SimplifySkeletonOptions& o) {
   v("prune_ratio", o.prune_ratio);
   v("merge_ratio", o.merge_ratio);
+  v("girdle_share", o.girdle_share);
   v("sibling_ratio", o.sibling_ratio);
   v("cluster_ratio", o.cluster_ratio);
   v("keep_largest_component", o.keep_largest_component);

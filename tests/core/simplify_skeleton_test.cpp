@@ -6,6 +6,7 @@
 #include <vector>
 
 #include <algorithm>
+#include <limits>
 #include <stdexcept>
 
 namespace evbatch {
@@ -102,9 +103,11 @@ TEST(SimplifySkeleton, MergesJunctionClusterIntoLargerRadiusNode) {
   SimplifySkeletonOptions options;
   options.prune_ratio = 0.0;
   options.merge_ratio = 2.0;  // path 1 < 2 x max(1, 3)
+  options.girdle_share = 0.0;  // two arms at each end and halves of equal length: two girdles
   const auto result = simplify_skeleton(g, options);
   EXPECT_EQ(result.junctions_before, 2);
   EXPECT_EQ(result.junctions_merged, 1);
+  EXPECT_EQ(result.girdle_pairs_kept, 0);
   EXPECT_EQ(result.junctions_after, 1);
   EXPECT_EQ(result.terminals_after, 4);
   // The survivor is node b (larger radius): position and radius unchanged.
@@ -116,6 +119,77 @@ TEST(SimplifySkeleton, MergesJunctionClusterIntoLargerRadiusNode) {
   EXPECT_DOUBLE_EQ(result.skeleton.nodes[merged].radius, 3.0);
   EXPECT_EQ(result.skeleton.node_vertices[merged], (std::vector<int>{0, 1}));
   EXPECT_EQ(total_vertices(result.skeleton), total_vertices(g));
+}
+
+// Junctions a (radius 1) and b (radius 3) one apart, a carrying arms of length `a_arm` and b two
+// of length 10 (sides of the path: 2 a_arm and 20 of a total of 21 + 2 a_arm).
+SkeletonGraph short_path_between_arm_pairs(int a_arm_steps) {
+  SkeletonGraph g;
+  const int a = add_node(&g, 0, 0, 1.0, 0);
+  const int b = add_node(&g, 1, 0, 3.0, 1);
+  g.edges.emplace_back(a, b);
+  add_arm(&g, a, -1, 0, a_arm_steps, 0.5);
+  add_arm(&g, a, 0, 1, a_arm_steps, 0.5);
+  add_arm(&g, b, 1, 0, 10, 0.5);
+  add_arm(&g, b, 0, -1, 10, 0.5);
+  return g;
+}
+
+SimplifySkeletonOptions merges_only(double girdle_share) {
+  SimplifySkeletonOptions options;
+  options.prune_ratio = 0.0;
+  options.sibling_ratio = 0.0;
+  options.cluster_ratio = 0.0;
+  options.girdle_share = girdle_share;
+  return options;
+}
+
+TEST(SimplifySkeleton, KeepsTwoGirdlesApart) {
+  // Sides 20 and 20 of 41: both ends carry two terminal branches and both sides are heavy.
+  const SkeletonGraph g = short_path_between_arm_pairs(10);
+  const auto kept = simplify_skeleton(g, merges_only(0.2));
+  EXPECT_EQ(kept.junctions_merged, 0);
+  EXPECT_EQ(kept.girdle_pairs_kept, 1);
+  EXPECT_EQ(kept.junctions_after, 2);
+  EXPECT_EQ(kept.terminals_after, 4);
+  EXPECT_EQ(kept.skeleton.node_count(), g.node_count());
+  // The share bound is inclusive: 20 / 41 = 0.4878 keeps them at 0.4878, not just above.
+  EXPECT_EQ(simplify_skeleton(g, merges_only(20.0 / 41.0)).girdle_pairs_kept, 1);
+  const auto merged = simplify_skeleton(g, merges_only(0.49));
+  EXPECT_EQ(merged.junctions_merged, 1);
+  EXPECT_EQ(merged.girdle_pairs_kept, 0);
+  EXPECT_EQ(merged.junctions_after, 1);
+}
+
+TEST(SimplifySkeleton, MergesAJunctionSplitWithALightSide) {
+  // a's side holds its two arms of length 2 (4 of 25, 0.16): a head's ears, not a girdle.
+  const SkeletonGraph g = short_path_between_arm_pairs(2);
+  const auto result = simplify_skeleton(g, merges_only(0.2));
+  EXPECT_EQ(result.junctions_merged, 1);
+  EXPECT_EQ(result.girdle_pairs_kept, 0);
+  EXPECT_EQ(result.junctions_after, 1);
+  EXPECT_EQ(result.terminals_after, 4);
+  EXPECT_EQ(simplify_skeleton(g, merges_only(0.15)).girdle_pairs_kept, 1);
+}
+
+TEST(SimplifySkeleton, MergesAJunctionSplitWithOneLimbAtAnEnd) {
+  // A hip split in two: a carries one leg and the spine to the shoulders, b a leg and the tail.
+  // Both sides are heavy, but a has one terminal branch: one junction, merged.
+  SkeletonGraph g;
+  const int a = add_node(&g, 0, 0, 1.0, 0);
+  const int b = add_node(&g, -1, 0, 3.0, 1);
+  g.edges.emplace_back(a, b);
+  add_arm(&g, a, 0, -1, 10, 0.5);
+  const int shoulders = add_arm(&g, a, 1, 0, 20, 1.0);
+  add_arm(&g, shoulders, 0, -1, 10, 0.5);
+  add_arm(&g, shoulders, 1, -1, 10, 0.5);
+  add_arm(&g, b, -1, -1, 10, 0.5);
+  add_arm(&g, b, -1, 0, 10, 0.5);
+  const auto result = simplify_skeleton(g, merges_only(0.2));
+  EXPECT_EQ(result.junctions_merged, 1);
+  EXPECT_EQ(result.girdle_pairs_kept, 0);
+  EXPECT_EQ(result.junctions_after, 2);
+  EXPECT_EQ(result.terminals_after, 5);
 }
 
 TEST(SimplifySkeleton, KeepsDistantJunctions) {
@@ -322,6 +396,11 @@ TEST(SimplifySkeleton, RejectsBadInput) {
   SimplifySkeletonOptions options;
   options.prune_ratio = -1.0;
   EXPECT_THROW((void)simplify_skeleton(ok, options), std::invalid_argument);
+  for (const double share : {-0.1, 0.51, std::numeric_limits<double>::quiet_NaN()}) {
+    SimplifySkeletonOptions bad;
+    bad.girdle_share = share;
+    EXPECT_THROW((void)simplify_skeleton(ok, bad), std::invalid_argument) << share;
+  }
 }
 
 }  // namespace

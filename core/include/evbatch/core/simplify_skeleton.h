@@ -17,6 +17,14 @@ struct SimplifySkeletonOptions {
   // Two junctions joined by a path of degree-2 nodes shorter than merge_ratio x the larger of
   // their radii become one node (dimensionless; 0 disables merging).
   double merge_ratio = 2.0;
+  // Two limb girdles are never merged: when each of the two junctions carries at least two
+  // terminal branches besides the path between them, and removing that path leaves two sides
+  // each holding at least girdle_share of the skeleton's total length, the path is a body
+  // segment (a short, thick body's spine between shoulders and hips), not one junction the MCF
+  // split in two (share of total skeletal length, in [0, 0.5]; 0 disables). A junction split at
+  // a head or a hip leaves a light side (SMAL_r: at most 0.14) or one limb at an end; a real
+  // spine leaves two heavy ones (the zoo's bear, elephant and armadillo: 0.29 to 0.38).
+  double girdle_share = 0.2;
   // Two terminal branches hanging from the same junction whose terminal nodes lie closer than
   // sibling_ratio x the junction's radius are one feature split in two (an open mouth, a forked
   // tip): the shorter branch is pruned (dimensionless; 0 disables).
@@ -35,8 +43,8 @@ struct SimplifySkeletonOptions {
   // Upper bound on prune/merge rounds; each round removes one branch or merges one pair.
   int max_operations = 100000;
 
-  // Throws std::invalid_argument naming the field unless every ratio is finite and >= 0 and
-  // max_operations >= 0.
+  // Throws std::invalid_argument naming the field unless every ratio is finite and >= 0,
+  // girdle_share is in [0, 0.5] and max_operations >= 0.
   void validate() const;
 };
 
@@ -55,6 +63,9 @@ struct SimplifySkeletonResult {
   int sibling_branches_pruned = 0;
   int nodes_pruned = 0;
   int junctions_merged = 0;  // merge operations (each joins two junctions and their path)
+  // Junction pairs within the merge bound that were kept apart as two girdles (girdle_share),
+  // counted on the final skeleton.
+  int girdle_pairs_kept = 0;
   int clusters_collapsed = 0;  // tip clusters made one terminal branch (cluster_ratio)
 };
 
