@@ -69,6 +69,110 @@ void count_features(const SkeletonGraph& graph, int* junctions, int* terminals) 
   *terminals = features.size() - features.junction_count;
 }
 
+// The nodes of a cycle of the alive graph in order (the last one joined to the first), empty when
+// there is none: the first non-tree edge of a breadth-first spanning forest grown from the lowest
+// alive index closes it. Edges in `ignored` (pairs, smaller index first) are not walked.
+std::vector<int> find_cycle(const WorkGraph& g, const std::set<std::pair<int, int>>& ignored) {
+  const int n = static_cast<int>(g.nodes.size());
+  constexpr int kUnseen = -2;
+  std::vector<int> parent(n, kUnseen), depth(n, 0);
+  for (int root = 0; root < n; ++root) {
+    if (!g.alive[root] || parent[root] != kUnseen) continue;
+    parent[root] = -1;
+    std::vector<int> queue{root};
+    for (std::size_t k = 0; k < queue.size(); ++k) {
+      const int v = queue[k];
+      for (int w : g.neighbors[v]) {
+        if (w == parent[v] || ignored.count({std::min(v, w), std::max(v, w)}) > 0) continue;
+        if (parent[w] == kUnseen) {
+          parent[w] = v;
+          depth[w] = depth[v] + 1;
+          queue.push_back(w);
+          continue;
+        }
+        // v-w closes the cycle v ... common ancestor ... w.
+        std::vector<int> from_v{v}, from_w{w};
+        int a = v, b = w;
+        while (a != b) {
+          if (depth[a] >= depth[b]) {
+            a = parent[a];
+            from_v.push_back(a);
+          } else {
+            b = parent[b];
+            from_w.push_back(b);
+          }
+        }
+        from_w.pop_back();  // the common ancestor, already last in from_v
+        from_v.insert(from_v.end(), from_w.rbegin(), from_w.rend());
+        return from_v;
+      }
+    }
+  }
+  return {};
+}
+
+// Removes the thinnest chain of `cycle` (find_cycle's order, at least two nodes of degree >= 3):
+// see SimplifySkeletonOptions::break_cycles.
+void break_cycle(WorkGraph& g, std::vector<int> cycle) {
+  std::rotate(cycle.begin(),
+              std::find_if(cycle.begin(), cycle.end(), [&](int v) { return g.degree(v) >= 3; }),
+              cycle.end());
+  cycle.push_back(cycle.front());  // the walk below ends back at the start
+  struct CycleChain {
+    int start = -1, end = -1;
+    std::vector<int> interior;  // degree-2 nodes, start to end
+    double thinnest = std::numeric_limits<double>::infinity();  // smallest radius on it
+  };
+  std::vector<CycleChain> chains;
+  for (std::size_t i = 0; i + 1 < cycle.size();) {
+    CycleChain chain;
+    chain.start = cycle[i];
+    std::size_t k = i + 1;
+    for (; g.degree(cycle[k]) == 2; ++k) {
+      chain.interior.push_back(cycle[k]);
+      chain.thinnest = std::min(chain.thinnest, g.nodes[cycle[k]].radius);
+    }
+    chain.end = cycle[k];
+    if (chain.interior.empty()) {  // one edge: as thin as its thinner end
+      chain.thinnest = std::min(g.nodes[chain.start].radius, g.nodes[chain.end].radius);
+    }
+    chains.push_back(std::move(chain));
+    i = k;
+  }
+  const CycleChain& chain = *std::min_element(
+      chains.begin(), chains.end(),
+      [](const CycleChain& a, const CycleChain& b) { return a.thinnest < b.thinnest; });
+  const std::vector<int>& interior = chain.interior;
+  const int half = static_cast<int>(interior.size()) / 2;
+  // Cut at the middle (the edge after the first half), then fold each half into its end.
+  const int before_cut = half == 0 ? chain.start : interior[half - 1];
+  const int after_cut = interior.empty() ? chain.end : interior[half];
+  g.neighbors[before_cut].erase(after_cut);
+  g.neighbors[after_cut].erase(before_cut);
+  for (int k = 0; k < half; ++k) g.absorb(chain.start, interior[k]);
+  for (int k = static_cast<int>(interior.size()) - 1; k >= half; --k) {
+    g.absorb(chain.end, interior[k]);
+  }
+}
+
+// Breaks every cycle through two or more nodes of degree >= 3; returns how many.
+int break_cycles(WorkGraph& g) {
+  int broken = 0;
+  std::set<std::pair<int, int>> loops;  // closing edges of cycles left alone
+  for (std::vector<int> cycle = find_cycle(g, loops); !cycle.empty();
+       cycle = find_cycle(g, loops)) {
+    const auto branching = std::count_if(cycle.begin(), cycle.end(),
+                                         [&](int v) { return g.degree(v) >= 3; });
+    if (branching < 2) {
+      loops.insert({std::min(cycle.front(), cycle.back()), std::max(cycle.front(), cycle.back())});
+      continue;
+    }
+    break_cycle(g, std::move(cycle));
+    ++broken;
+  }
+  return broken;
+}
+
 // Shortest terminal branch that should go; false when none.
 bool find_prunable_branch(const WorkGraph& g, double ratio, int* terminal, Chain* branch) {
   double best = std::numeric_limits<double>::infinity();
@@ -338,7 +442,10 @@ SimplifySkeletonResult simplify_skeleton(const SkeletonGraph& graph,
     }
   }
 
-  // 2. Alternate: prune the shortest spurious branch, else merge the closest junction pair.
+  // 2. Break the cycles between parts.
+  if (options.break_cycles) result.cycles_broken = break_cycles(g);
+
+  // 3. Alternate: prune the shortest spurious branch, else merge the closest junction pair.
   for (int operation = 0; operation < options.max_operations; ++operation) {
     int terminal = -1;
     Chain chain;
@@ -398,7 +505,7 @@ SimplifySkeletonResult simplify_skeleton(const SkeletonGraph& graph,
         static_cast<int>(mergeable_paths(g, options, /*girdles=*/true, &starts).size());
   }
 
-  // 3. Compact in input order.
+  // 4. Compact in input order.
   std::vector<int> new_index(n, -1);
   for (int v = 0; v < n; ++v) {
     if (!g.alive[v]) continue;

@@ -323,7 +323,8 @@ json to_json(const ModelRecord& r) {
                            {"junctions_merged", s.junctions_merged},
                            {"clusters_collapsed", s.clusters_collapsed},
                            {"components_before", s.components_before},
-                           {"girdle_pairs_kept", s.girdle_pairs_kept}};
+                           {"girdle_pairs_kept", s.girdle_pairs_kept},
+                           {"cycles_broken", s.cycles_broken}};
   out["features"] = r.features;
   out["junctions"] = r.junctions;
   out["mds"] = {{"iterations", r.mds.iterations},
@@ -363,6 +364,7 @@ ModelRecord model_record_from_json(const json& j, const std::string& source) {
     t.clusters_collapsed = s.at("clusters_collapsed").get<int>();
     t.components_before = s.at("components_before").get<int>();
     t.girdle_pairs_kept = s.at("girdle_pairs_kept").get<int>();
+    t.cycles_broken = s.at("cycles_broken").get<int>();
     r.features = j.at("features").get<int>();
     r.junctions = j.at("junctions").get<int>();
     const json& mds = j.at("mds");

@@ -142,7 +142,8 @@ eval::ModelRecord model_record(const PreparedModel& m) {
   const SimplifySkeletonResult& s = m.simplified;
   record.simplification = {s.junctions_before, s.terminals_before, s.junctions_after,
                            s.terminals_after,  s.branches_pruned,  s.junctions_merged,
-                           s.clusters_collapsed, s.components_before, s.girdle_pairs_kept};
+                           s.clusters_collapsed, s.components_before, s.girdle_pairs_kept,
+                           s.cycles_broken};
   record.features = m.features.size();
   record.junctions = m.features.junction_count;
   record.mds = {m.mds.iterations, m.mds.converged, m.mds.initial_stress, m.mds.final_stress};

@@ -113,6 +113,7 @@ void describe(V& v, SimplifySkeletonOptions& o) {
   v("sibling_ratio", o.sibling_ratio);
   v("cluster_ratio", o.cluster_ratio);
   v("keep_largest_component", o.keep_largest_component);
+  v("break_cycles", o.break_cycles);
   v("max_operations", o.max_operations);
 }
 template <class V>

@@ -192,6 +192,85 @@ TEST(SimplifySkeleton, MergesAJunctionSplitWithOneLimbAtAnEnd) {
   EXPECT_EQ(result.terminals_after, 5);
 }
 
+// Node radii along a chain: `radius` everywhere but `thin` at its middle node.
+int add_arm_with_waist(SkeletonGraph* g, int from, double dx, double dy, int steps, double radius,
+                       double thin) {
+  const int end = add_arm(g, from, dx, dy, steps, radius);
+  g->nodes[end - steps / 2].radius = thin;
+  return end;
+}
+
+TEST(SimplifySkeleton, BreaksACycleAtItsThinnestChain) {
+  // Junctions a and b joined by two chains (a handle: a trunk resting on a tusk), the lower one
+  // thinner at its middle; each junction carries two long arms.
+  SkeletonGraph g;
+  const int a = add_node(&g, 0, 0, 1.0, 0);
+  const int upper_end = add_arm(&g, a, 1, 1, 5, 1.0);
+  const int b = add_arm(&g, upper_end, 1, -1, 5, 1.0);  // a -> b over the top, 10 edges
+  const int lower_end = add_arm_with_waist(&g, a, 1, -1, 5, 1.0, 0.1);
+  const int lower_last = add_arm(&g, lower_end, 1, 1, 4, 1.0);  // back up towards b
+  g.edges.emplace_back(lower_last, b);
+  add_arm(&g, a, -1, 0, 10, 0.5);
+  add_arm(&g, a, 0, 1, 10, 0.5);
+  add_arm(&g, b, 1, 0, 10, 0.5);
+  add_arm(&g, b, 0, 1, 10, 0.5);
+  ASSERT_EQ(static_cast<int>(g.edges.size()), g.node_count());  // one cycle
+  SimplifySkeletonOptions options = merges_only(0.2);
+  options.merge_ratio = 0.0;
+  const auto result = simplify_skeleton(g, options);
+  EXPECT_EQ(result.cycles_broken, 1);
+  EXPECT_EQ(static_cast<int>(result.skeleton.edges.size()), result.skeleton.node_count() - 1);
+  EXPECT_EQ(result.skeleton.node_count(), g.node_count() - 9);  // the lower chain's 9 nodes
+  EXPECT_EQ(result.junctions_after, 2);
+  EXPECT_EQ(result.terminals_after, 4);
+  EXPECT_EQ(total_vertices(result.skeleton), total_vertices(g));
+  // The upper chain (no thin node) stayed: its top node is still there.
+  EXPECT_NE(std::find(result.source_node.begin(), result.source_node.end(), upper_end),
+            result.source_node.end());
+  EXPECT_EQ(std::find(result.source_node.begin(), result.source_node.end(), lower_end),
+            result.source_node.end());
+  // Off: the cycle stays and a, b keep three branches plus the second chain.
+  options.break_cycles = false;
+  const auto kept = simplify_skeleton(g, options);
+  EXPECT_EQ(kept.cycles_broken, 0);
+  EXPECT_EQ(kept.skeleton.edges.size(), g.edges.size());
+}
+
+TEST(SimplifySkeleton, KeepsALoopBackToItsJunctionAndARing) {
+  // A lasso: a junction with two arms and a loop of 8 nodes back to itself joins no two parts.
+  SkeletonGraph lasso;
+  const int j = add_node(&lasso, 0, 0, 1.0, 0);
+  add_arm(&lasso, j, -1, 0, 10, 0.5);
+  add_arm(&lasso, j, 0, -1, 10, 0.5);
+  const int loop_mid = add_arm_with_waist(&lasso, j, 1, 1, 4, 0.5, 0.05);
+  const int loop_end = add_arm(&lasso, loop_mid, 1, -1, 4, 0.5);
+  lasso.edges.emplace_back(loop_end, j);
+  const auto kept = simplify_skeleton(lasso, merges_only(0.2));
+  EXPECT_EQ(kept.cycles_broken, 0);
+  EXPECT_EQ(kept.skeleton.edges.size(), lasso.edges.size());
+  // A ring alone is kept whole too.
+  SkeletonGraph ring;
+  const int first = add_node(&ring, 0, 0, 1.0, 0);
+  const int last = add_arm_with_waist(&ring, first, 1, 0, 8, 1.0, 0.2);
+  ring.edges.emplace_back(last, first);
+  const auto ring_kept = simplify_skeleton(ring, merges_only(0.2));
+  EXPECT_EQ(ring_kept.cycles_broken, 0);
+  EXPECT_EQ(ring_kept.skeleton.edges.size(), 9u);
+  // The lasso hung on one of two parallel chains: the chain with the thin waist goes, the
+  // lasso stays.
+  SkeletonGraph both = lasso;
+  const int other = add_arm(&both, j, -1, -1, 3, 0.5);
+  const int thin_end = add_arm_with_waist(&both, j, 1, -2, 3, 0.5, 0.01);
+  add_arm(&both, other, -1, 0, 5, 0.5);
+  add_arm(&both, other, 0, -1, 5, 0.5);
+  both.edges.emplace_back(thin_end, other);  // a second path j ... other: a cycle through both
+  const auto broken = simplify_skeleton(both, merges_only(0.2));
+  EXPECT_EQ(broken.cycles_broken, 1);
+  EXPECT_EQ(static_cast<int>(broken.skeleton.edges.size()), broken.skeleton.node_count());
+  EXPECT_EQ(broken.skeleton.node_count(), both.node_count() - 3);
+  EXPECT_EQ(total_vertices(broken.skeleton), total_vertices(both));
+}
+
 TEST(SimplifySkeleton, KeepsDistantJunctions) {
   SkeletonGraph g;
   const int a = add_node(&g, 0, 0, 1.0, 0);
@@ -361,7 +440,9 @@ TEST(SimplifySkeleton, ClusterWithALoopThroughItsJunctionStays) {
   // Close a loop from the hand's finger back to the body through a new path.
   const int back = add_arm(&g, tip, 0, 1, 2, 0.1);
   g.edges.emplace_back(back, 21);  // node 21: on the arm at y = 20 (second limb's tip side)
-  const auto result = simplify_skeleton(g, clusters_only(0.3));
+  SimplifySkeletonOptions options = clusters_only(0.3);
+  options.break_cycles = false;  // the cluster rule's own guard, on a graph that keeps its cycle
+  const auto result = simplify_skeleton(g, options);
   EXPECT_EQ(result.clusters_collapsed, 0);
 }
 

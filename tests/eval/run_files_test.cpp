@@ -82,7 +82,7 @@ TEST(RunFiles, ModelRecordsRoundTripOkAndFailed) {
   ok.extraction = {{"format", "evbatch.skeleton_extraction"}, {"wrapped", false}};
   ok.skeleton_cache_key = "abc";
   ok.raw_skeleton_nodes = 300;
-  ok.simplification = {3, 6, 2, 5, 1, 1, 0, 1};
+  ok.simplification = {3, 6, 2, 5, 1, 1, 0, 1, 2, 1};
   ok.features = 7;
   ok.junctions = 2;
   ok.mds = {12, true, 0.5, 0.1};

@@ -40,6 +40,13 @@ struct SimplifySkeletonOptions {
   double cluster_ratio = 0.3;
   // Drop every component but the one with the most nodes (ties: lowest node index).
   bool keep_largest_component = true;
+  // Before the other operations, break each cycle that runs through two or more junctions: it
+  // comes from a handle of the surface where two parts touch (a trunk resting on a tusk), not
+  // from a feature. The cycle loses its thinnest chain (between two of those junctions, the chain
+  // whose thinnest node has the smallest radius), cut in the middle, each half folded into its
+  // end. A loop that leaves one node and returns to it (a sliver handle an alpha wrap leaves at a
+  // seam) joins no two parts and is kept: breaking it measured worse (docs/skeletons.md).
+  bool break_cycles = true;
   // Upper bound on prune/merge rounds; each round removes one branch or merges one pair.
   int max_operations = 100000;
 
@@ -59,6 +66,7 @@ struct SimplifySkeletonResult {
   int terminals_after = 0;
   int components_before = 0;
   int nodes_dropped_with_components = 0;
+  int cycles_broken = 0;  // chains removed by break_cycles
   int branches_pruned = 0;  // short branches and sibling branches together
   int sibling_branches_pruned = 0;
   int nodes_pruned = 0;

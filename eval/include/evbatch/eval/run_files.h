@@ -126,7 +126,7 @@ struct ModelRecord {
   struct Simplification {  // simplify_skeleton's figures
     int junctions_before = 0, terminals_before = 0, junctions_after = 0, terminals_after = 0;
     int branches_pruned = 0, junctions_merged = 0, clusters_collapsed = 0, components_before = 0;
-    int girdle_pairs_kept = 0;
+    int girdle_pairs_kept = 0, cycles_broken = 0;
   } simplification;
   int features = 0, junctions = 0;
   struct Mds {  // the embedding's convergence (mds_embedding.h)
