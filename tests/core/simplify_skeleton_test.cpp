@@ -135,11 +135,20 @@ SkeletonGraph short_path_between_arm_pairs(int a_arm_steps) {
   return g;
 }
 
-SimplifySkeletonOptions merges_only(double girdle_share) {
+// Only the tip-cluster operation, at `ratio` (cycles are still broken).
+SimplifySkeletonOptions clusters_only(double ratio) {
   SimplifySkeletonOptions options;
   options.prune_ratio = 0.0;
+  options.merge_ratio = 0.0;
   options.sibling_ratio = 0.0;
-  options.cluster_ratio = 0.0;
+  options.cluster_ratio = ratio;
+  return options;
+}
+
+// Only junction merging at the default merge_ratio, two girdles kept apart at `girdle_share`.
+SimplifySkeletonOptions merges_only(double girdle_share) {
+  SimplifySkeletonOptions options = clusters_only(0.0);
+  options.merge_ratio = SimplifySkeletonOptions{}.merge_ratio;
   options.girdle_share = girdle_share;
   return options;
 }
@@ -369,15 +378,6 @@ SkeletonGraph body_with_hand(int* hand, int* longest_finger_tip) {
   *longest_finger_tip = add_arm(&g, *hand, 1, 0, 5, 0.1);
   add_arm(&g, *hand, 1, -1, 3, 0.1);
   return g;
-}
-
-SimplifySkeletonOptions clusters_only(double ratio) {
-  SimplifySkeletonOptions options;
-  options.prune_ratio = 0.0;
-  options.merge_ratio = 0.0;
-  options.sibling_ratio = 0.0;
-  options.cluster_ratio = ratio;
-  return options;
 }
 
 TEST(SimplifySkeleton, TipClusterBecomesOneBranchToItsFarthestTip) {
