@@ -22,8 +22,9 @@ struct SimplifySkeletonOptions {
   // each holding at least girdle_share of the skeleton's total length, the path is a body
   // segment (a short, thick body's spine between shoulders and hips), not one junction the MCF
   // split in two (share of total skeletal length, in [0, 0.5]; 0 disables). A junction split at
-  // a head or a hip leaves a light side (SMAL_r: at most 0.14) or one limb at an end; a real
-  // spine leaves two heavy ones (the zoo's bear, elephant and armadillo: 0.29 to 0.38).
+  // a head or a hip leaves a light side (SMAL_r: at most 0.14) or one limb at an end; two real
+  // girdles leave two heavy ones (the zoo's bear, elephant and armadillo: 0.2 to 0.38; choice:
+  // docs/skeletons.md, "Girdles and cycles").
   double girdle_share = 0.2;
   // Two terminal branches hanging from the same junction whose terminal nodes lie closer than
   // sibling_ratio x the junction's radius are one feature split in two (an open mouth, a forked
