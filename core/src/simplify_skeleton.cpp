@@ -220,6 +220,7 @@ bool find_sibling_branch(const WorkGraph& g, double ratio, int* terminal, Chain*
   return found;
 }
 
+// Total skeletal length of the alive graph.
 double total_length(const WorkGraph& g) {
   double total = 0.0;  // every alive edge once
   for (int v = 0; v < static_cast<int>(g.nodes.size()); ++v) {
