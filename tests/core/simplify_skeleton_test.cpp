@@ -121,8 +121,8 @@ TEST(SimplifySkeleton, MergesJunctionClusterIntoLargerRadiusNode) {
   EXPECT_EQ(total_vertices(result.skeleton), total_vertices(g));
 }
 
-// Junctions a (radius 1) and b (radius 3) one apart, a carrying arms of length `a_arm` and b two
-// of length 10 (sides of the path: 2 a_arm and 20 of a total of 21 + 2 a_arm).
+// Junctions a (radius 1) and b (radius 3) one apart, a carrying two arms of `a_arm_steps` and b two
+// of 10 unit steps (sides of the path: 2 a_arm_steps and 20 of a total of 21 + 2 a_arm_steps).
 SkeletonGraph short_path_between_arm_pairs(int a_arm_steps) {
   SkeletonGraph g;
   const int a = add_node(&g, 0, 0, 1.0, 0);
