@@ -272,11 +272,12 @@ bool is_girdle_pair(const WorkGraph& g, int j, int e, int j_first, int e_first, 
   return side_length(g, j, j_first) >= share * total && side_length(g, e, e_first) >= share * total;
 }
 
-// Junction-to-junction paths under the merge bound, in scan order, with the junction each starts
-// from: those that join two girdles when `girdles`, the others otherwise.
-std::vector<Chain> mergeable_paths(const WorkGraph& g, const SimplifySkeletonOptions& options,
-                                   bool girdles, std::vector<int>* starts) {
-  std::vector<Chain> paths;
+// Junction-to-junction paths under the merge bound, in scan order, each with the junction it
+// starts from: those that join two girdles when `girdles`, the others otherwise.
+std::vector<std::pair<int, Chain>> mergeable_paths(const WorkGraph& g,
+                                                   const SimplifySkeletonOptions& options,
+                                                   bool girdles) {
+  std::vector<std::pair<int, Chain>> paths;
   const double total = total_length(g);
   for (int j = 0; j < static_cast<int>(g.nodes.size()); ++j) {
     if (!g.alive[j] || g.degree(j) < 3) continue;
@@ -288,8 +289,7 @@ std::vector<Chain> mergeable_paths(const WorkGraph& g, const SimplifySkeletonOpt
       if (!(chain.length < options.merge_ratio * local_radius)) continue;
       const int e_first = chain.interior.empty() ? j : chain.interior.back();
       if (is_girdle_pair(g, j, e, first, e_first, options.girdle_share, total) != girdles) continue;
-      paths.push_back(std::move(chain));
-      starts->push_back(j);
+      paths.emplace_back(j, std::move(chain));
     }
   }
   return paths;
@@ -298,15 +298,14 @@ std::vector<Chain> mergeable_paths(const WorkGraph& g, const SimplifySkeletonOpt
 // Shortest junction-to-junction path that should collapse (ties: scan order); false when none.
 bool find_mergeable_pair(const WorkGraph& g, const SimplifySkeletonOptions& options, int* junction,
                          Chain* path) {
-  std::vector<int> starts;
-  std::vector<Chain> paths = mergeable_paths(g, options, /*girdles=*/false, &starts);
-  int best = -1;
-  for (int k = 0; k < static_cast<int>(paths.size()); ++k) {
-    if (best < 0 || paths[k].length < paths[best].length) best = k;
-  }
-  if (best < 0) return false;
-  *junction = starts[best];
-  *path = std::move(paths[best]);
+  std::vector<std::pair<int, Chain>> paths = mergeable_paths(g, options, /*girdles=*/false);
+  const auto shortest =
+      std::min_element(paths.begin(), paths.end(), [](const auto& a, const auto& b) {
+        return a.second.length < b.second.length;
+      });
+  if (shortest == paths.end()) return false;
+  *junction = shortest->first;
+  *path = std::move(shortest->second);
   return true;
 }
 
@@ -501,9 +500,8 @@ SimplifySkeletonResult simplify_skeleton(const SkeletonGraph& graph,
   }
 
   if (options.merge_ratio > 0.0) {
-    std::vector<int> starts;
     result.girdle_pairs_kept =
-        static_cast<int>(mergeable_paths(g, options, /*girdles=*/true, &starts).size());
+        static_cast<int>(mergeable_paths(g, options, /*girdles=*/true).size());
   }
 
   // 4. Compact in input order.
