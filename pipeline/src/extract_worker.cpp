@@ -71,6 +71,7 @@ json extraction_payload(const std::string& mesh_path, const mesh::SkeletonExtrac
             {"holes", r.repair.holes},
             {"holes_filled", r.repair.holes_filled},
             {"pieces_dropped", r.repair.pieces_dropped},
+            {"parts_united", r.repair.parts_united},
             {"largest_hole_boundary", r.repair.largest_hole_boundary},
             {"alpha", r.repair.alpha},
             {"alpha_rule", r.repair.alpha_rule},

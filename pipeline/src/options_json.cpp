@@ -73,6 +73,7 @@ void describe(V& v, mesh::RepairOptions& o) {
   v("min_alpha_relative", o.min_alpha_relative);
   v("alpha_hole_factor", o.alpha_hole_factor);
   v("offset_relative", o.offset_relative);
+  v("unite_parts", o.unite_parts);
   v("always_wrap", o.always_wrap);
 }
 template <class V>

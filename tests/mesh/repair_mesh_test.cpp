@@ -1,4 +1,5 @@
-// One test per repair path (left alone, holes filled, wrapped) and the remeshing step.
+// One test per repair path (left alone, holes filled, mended, parts united, wrapped) and the
+// remeshing step.
 #include "evbatch/mesh/repair_mesh.h"
 
 #include <gtest/gtest.h>
@@ -129,12 +130,99 @@ TEST(RepairMesh, HoleTooLargeToFillIsWrapped) {
       << repaired.alpha_rule;
 }
 
-TEST(RepairMesh, SeveralComponentsAreWrappedAtTheFinestAlpha) {
+// The mesh moved by (x, y, z).
+TriangleMesh translated(TriangleMesh mesh, double x, double y, double z) {
+  for (auto& p : mesh.vertices) p += Eigen::Vector3d(x, y, z);
+  return mesh;
+}
+
+// Value of the implicit ellipsoid ((p - c) / (a, b, c))^2: 1 on the surface, < 1 inside.
+double ellipsoid_level(const Eigen::Vector3d& p, const Eigen::Vector3d& centre,
+                       const Eigen::Vector3d& axes) {
+  return ((p - centre).array() / axes.array()).square().sum();
+}
+
+TEST(RepairMesh, OverlappingPartsAreUnitedOnTheirOwnSurfaces) {
+  // A body and a head modelled apart, the head sunk into the body's end (off its axis: on the
+  // axis both meshes have edges in the same planes, and the cut leaves collinear triangles).
+  TriangleMesh mesh = ellipsoid(3, 1, 1, 16, 24);
+  const TriangleMesh head = translated(ellipsoid(0.8, 0.8, 0.8, 12, 16), 3.2, 0.11, 0.07);
+  append(&mesh, head);
+  const MeshCheck check = check_mesh(mesh);
+  ASSERT_EQ(check.components, 2);
+  const RepairResult repaired = repair_mesh(mesh, check);
+  EXPECT_EQ(repaired.action, "united") << repaired.reason;
+  EXPECT_FALSE(repaired.wrapped);
+  EXPECT_EQ(repaired.parts_united, 2);
+  EXPECT_EQ(repaired.holes, 0);
+  EXPECT_EQ(repaired.pieces_dropped, 0);
+  EXPECT_TRUE(check_mesh(repaired.mesh).closed_manifold_single_component());
+  // Every vertex lies on one of the parts and inside neither: the union's surface. The
+  // polyhedral parts lie within a few percent of their implicit surfaces.
+  const Eigen::Vector3d body_centre(0, 0, 0), body_axes(3, 1, 1);
+  const Eigen::Vector3d head_centre(3.2, 0.11, 0.07), head_axes(0.8, 0.8, 0.8);
+  int on_body = 0, on_head = 0;
+  for (const Eigen::Vector3d& p : repaired.mesh.vertices) {
+    const double body = ellipsoid_level(p, body_centre, body_axes);
+    const double head_level = ellipsoid_level(p, head_centre, head_axes);
+    EXPECT_GT(body, 0.9) << p.transpose();
+    EXPECT_GT(head_level, 0.9) << p.transpose();
+    EXPECT_TRUE(std::abs(body - 1.0) < 0.05 || std::abs(head_level - 1.0) < 0.05) << p.transpose();
+    on_body += std::abs(body - 1.0) < 0.05;
+    on_head += std::abs(head_level - 1.0) < 0.05;
+  }
+  EXPECT_GT(on_body, 300);  // most of the body's 362 vertices (those inside the head are gone)
+  EXPECT_GT(on_head, 100);  // and of the head's 178
+}
+
+TEST(RepairMesh, APartWithASmallHoleIsFilledBeforeTheUnion) {
+  TriangleMesh mesh = ellipsoid(3, 1, 1, 16, 24);
+  append(&mesh, translated(punch_holes(ellipsoid(0.8, 0.8, 0.8, 12, 16), {100}), 3.2, 0.11, 0.07));
+  const MeshCheck check = check_mesh(mesh);
+  ASSERT_EQ(check.components, 2);
+  ASSERT_EQ(check.boundary_edges, 3);
+  const RepairResult repaired = repair_mesh(mesh, check);
+  EXPECT_EQ(repaired.action, "united") << repaired.reason;
+  EXPECT_EQ(repaired.holes, 1);
+  EXPECT_EQ(repaired.holes_filled, 1);
+  EXPECT_TRUE(check_mesh(repaired.mesh).closed_manifold_single_component());
+}
+
+TEST(RepairMesh, ATinyPieceApartIsDroppedFromTheUnion) {
+  TriangleMesh mesh = ellipsoid(3, 1, 1, 16, 24);
+  append(&mesh, translated(ellipsoid(0.8, 0.8, 0.8, 12, 16), 3.2, 0.11, 0.07));
+  TriangleMesh speck = tetrahedron(0, 3, 0);  // far from both parts: 0.1 units across
+  for (auto& p : speck.vertices) p = Eigen::Vector3d(0, 3, 0) + 0.1 * (p - Eigen::Vector3d(0, 3, 0));
+  append(&mesh, speck);
+  const MeshCheck check = check_mesh(mesh);
+  ASSERT_EQ(check.components, 3);
+  const RepairResult repaired = repair_mesh(mesh, check);
+  EXPECT_EQ(repaired.action, "united") << repaired.reason;
+  EXPECT_EQ(repaired.parts_united, 3);
+  EXPECT_EQ(repaired.pieces_dropped, 1);
+  EXPECT_TRUE(check_mesh(repaired.mesh).closed_manifold_single_component());
+}
+
+TEST(RepairMesh, PartsThatDoNotOverlapAreWrapped) {
+  // Two bodies side by side: a union leaves two pieces, too large to drop; the wrap decides.
+  TriangleMesh mesh = ellipsoid(3, 1, 1, 12, 16);
+  append(&mesh, translated(ellipsoid(3, 1, 1, 12, 16), 0, 2.5, 0));
+  const MeshCheck check = check_mesh(mesh);
+  ASSERT_EQ(check.components, 2);
+  const RepairResult repaired = repair_mesh(mesh, check);
+  EXPECT_EQ(repaired.action, "wrapped");
+  EXPECT_NE(repaired.reason.find("do not overlap"), std::string::npos) << repaired.reason;
+  EXPECT_EQ(repaired.parts_united, 0);
+}
+
+TEST(RepairMesh, SeveralComponentsAreWrappedAtTheFinestAlphaWhenUnitingIsOff) {
   TriangleMesh mesh = ellipsoid(3, 1, 1, 12, 16);
   append(&mesh, tetrahedron(2.5, 0, 0));  // overlapping a part, as a separately modelled head
   const MeshCheck check = check_mesh(mesh);
   ASSERT_EQ(check.components, 2);
-  const RepairResult repaired = repair_mesh(mesh, check);
+  RepairOptions options;
+  options.unite_parts = false;
+  const RepairResult repaired = repair_mesh(mesh, check, options);
   EXPECT_EQ(repaired.action, "wrapped");
   EXPECT_EQ(repaired.alpha_rule, "finest");
   EXPECT_DOUBLE_EQ(repaired.alpha, check.bbox_diagonal / RepairOptions{}.alpha_relative);

@@ -3,8 +3,10 @@
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Polygon_mesh_processing/border.h>
 #include <CGAL/Polygon_mesh_processing/connected_components.h>
+#include <CGAL/Polygon_mesh_processing/corefinement.h>
 #include <CGAL/Polygon_mesh_processing/measure.h>
 #include <CGAL/Polygon_mesh_processing/orient_polygon_soup.h>
+#include <CGAL/Polygon_mesh_processing/orientation.h>
 #include <CGAL/Polygon_mesh_processing/polygon_soup_to_polygon_mesh.h>
 #include <CGAL/Polygon_mesh_processing/repair_polygon_soup.h>
 #include <CGAL/Polygon_mesh_processing/triangulate_hole.h>
@@ -116,6 +118,31 @@ int drop_small_pieces(Mesh* mesh, double max_share) {
   return static_cast<int>(pieces) - 1;
 }
 
+// Length of the boundary loop through halfedge h (model units).
+double loop_length(const Mesh& mesh, Mesh::Halfedge_index h) {
+  double length = 0.0;
+  for (Mesh::Halfedge_index e : CGAL::halfedges_around_face(h, mesh)) {
+    length += std::sqrt(CGAL::to_double(
+        CGAL::squared_distance(mesh.point(mesh.source(e)), mesh.point(mesh.target(e)))));
+  }
+  return length;
+}
+
+// Closes the boundary loop through h on the surface around it; true when faces were added.
+bool fill_loop(Mesh* mesh, Mesh::Halfedge_index h, const RepairOptions& options) {
+  std::vector<Mesh::Face_index> faces;
+  std::vector<Mesh::Vertex_index> vertices;
+  if (options.fair_holes) {
+    // A failed fairing leaves the refined triangulation in place, which still closes the hole.
+    (void)PMP::triangulate_refine_and_fair_hole(*mesh, h, std::back_inserter(faces),
+                                                std::back_inserter(vertices));
+  } else {
+    PMP::triangulate_and_refine_hole(*mesh, h, std::back_inserter(faces),
+                                     std::back_inserter(vertices));
+  }
+  return !faces.empty();
+}
+
 // Fills every hole of the mesh on its own surface when the longest is at most `max_length`.
 // Returns "" on success, else why not (result untouched but for the hole figures). With `mend`,
 // the soup goes through mend_soup and drop_small_pieces first (vertex indices change); without,
@@ -136,28 +163,93 @@ std::string fill_small_holes(const TriangleMesh& soup, bool mend, const RepairOp
   PMP::extract_boundary_cycles(mesh, std::back_inserter(loops));
   result->holes = static_cast<int>(loops.size());
   for (Mesh::Halfedge_index h : loops) {
-    double length = 0.0;
-    for (Mesh::Halfedge_index e : CGAL::halfedges_around_face(h, mesh)) {
-      length += std::sqrt(CGAL::to_double(
-          CGAL::squared_distance(mesh.point(mesh.source(e)), mesh.point(mesh.target(e)))));
-    }
-    result->largest_hole_boundary = std::max(result->largest_hole_boundary, length);
+    result->largest_hole_boundary = std::max(result->largest_hole_boundary, loop_length(mesh, h));
   }
   if (result->largest_hole_boundary > max_length) return "a hole is too large to fill";
   for (Mesh::Halfedge_index h : loops) {
-    std::vector<Mesh::Face_index> faces;
-    std::vector<Mesh::Vertex_index> vertices;
-    if (options.fair_holes) {
-      // A failed fairing leaves the refined triangulation in place, which still closes the hole.
-      (void)PMP::triangulate_refine_and_fair_hole(mesh, h, std::back_inserter(faces),
-                                                  std::back_inserter(vertices));
-    } else {
-      PMP::triangulate_and_refine_hole(mesh, h, std::back_inserter(faces),
-                                       std::back_inserter(vertices));
-    }
-    if (!faces.empty()) ++result->holes_filled;
+    if (fill_loop(&mesh, h, options)) ++result->holes_filled;
   }
   result->mesh = to_soup(mesh);
+  return "";
+}
+
+// A part closed on its own surface and oriented outward; "" on success, else why not.
+std::string close_part(Mesh* part, const RepairOptions& options, double max_length,
+                       RepairResult* result) {
+  std::vector<Mesh::Halfedge_index> loops;
+  PMP::extract_boundary_cycles(*part, std::back_inserter(loops));
+  result->holes += static_cast<int>(loops.size());
+  double largest = 0.0;
+  for (Mesh::Halfedge_index h : loops) largest = std::max(largest, loop_length(*part, h));
+  result->largest_hole_boundary = std::max(result->largest_hole_boundary, largest);
+  if (!loops.empty() && !options.fill_holes) return "a part is open";
+  if (largest > max_length) return "a part has a hole too large to fill";
+  for (Mesh::Halfedge_index h : loops) {
+    if (fill_loop(part, h, options)) ++result->holes_filled;
+  }
+  if (!CGAL::is_closed(*part)) return "a part stays open after hole filling";
+  // Outward by the sign of the enclosed volume: real meshes often intersect themselves away
+  // from where the parts meet (a closed mouth, a folded ear), which the union tolerates but
+  // orient_to_bound_a_volume does not.
+  if (CGAL::to_double(PMP::volume(*part)) < 0.0) PMP::reverse_face_orientations(*part);
+  return "";
+}
+
+// One surface from several overlapping parts (a head or limbs modelled apart, eyes inside the
+// head): each part's holes are filled on its own surface, and the closed parts are united by
+// CGAL's corefinement, which keeps their triangles outside the others and cuts them where they
+// meet. The union checks for self-intersections only near where the parts meet (a failure
+// there goes to the wrap). Parts that cannot be closed are dropped when they hold at most max_dropped_area_share
+// of the area, and so are pieces left apart from the largest (nothing overlaps them). Returns ""
+// on success, else why not.
+std::string unite_parts(const TriangleMesh& soup, const RepairOptions& options, double max_length,
+                        RepairResult* result) {
+  Mesh mesh;
+  if (!internal::build_surface_mesh(soup, &mesh) && !mend_soup(soup, &mesh)) {
+    return "the parts could not be mended";
+  }
+  std::vector<Mesh> parts;
+  PMP::split_connected_components(mesh, parts);
+  double total_area = 0.0, dropped_area = 0.0;
+  std::string first_failure;
+  std::vector<std::pair<double, std::size_t>> closed;  // (area, part), largest first
+  for (std::size_t k = 0; k < parts.size(); ++k) {
+    const double area = CGAL::to_double(PMP::area(parts[k]));
+    total_area += area;
+    const std::string failure = close_part(&parts[k], options, max_length, result);
+    if (failure.empty()) {
+      closed.emplace_back(area, k);
+    } else {
+      dropped_area += area;
+      ++result->pieces_dropped;
+      if (first_failure.empty()) first_failure = failure;
+    }
+  }
+  if (closed.empty() || dropped_area > options.max_dropped_area_share * total_area) {
+    return first_failure.empty() ? "no part could be closed" : first_failure;
+  }
+  std::stable_sort(closed.begin(), closed.end(),
+                   [](const auto& a, const auto& b) { return a.first > b.first; });
+  Mesh united = parts[closed.front().second];
+  for (std::size_t k = 1; k < closed.size(); ++k) {
+    Mesh out;
+    try {
+      if (!PMP::corefine_and_compute_union(
+              united, parts[closed[k].second], out,
+              CGAL::parameters::throw_on_self_intersection(true))) {
+        return "the union of the parts is not a manifold";
+      }
+    } catch (const PMP::Corefinement::Self_intersection_exception&) {
+      return "the parts intersect themselves where they meet";
+    }
+    united = std::move(out);
+  }
+  const int apart = drop_small_pieces(&united, options.max_dropped_area_share);
+  if (apart < 0) return "parts that do not overlap hold too much of the surface";
+  united.collect_garbage();  // the union's output can hold removed elements too
+  result->pieces_dropped += apart;
+  result->parts_united = static_cast<int>(closed.size());
+  result->mesh = to_soup(united);
   return "";
 }
 
@@ -244,6 +336,30 @@ RepairResult repair_mesh(const TriangleMesh& mesh, const MeshCheck& check,
     }
     result.holes = filled.holes;
     result.largest_hole_boundary = filled.largest_hole_boundary;
+  }
+
+  // Several components: fill and unite them on their own surfaces.
+  if (!clean && check.components > 1 && options.unite_parts && !options.always_wrap) {
+    RepairResult united = result;
+    std::string failure;
+    try {
+      failure = unite_parts(mesh, options,
+                            options.max_hole_boundary_relative * check.bbox_diagonal, &united);
+    } catch (const std::exception& e) {
+      failure = std::string("uniting the parts failed: ") + e.what();
+    }
+    if (failure.empty()) {
+      if (check_mesh(united.mesh).closed_manifold_single_component()) {
+        united.action = "united";
+        united.input_vertices_kept = false;
+        finish(united);
+        return united;
+      }
+      failure = "the united parts left defects (" + join(check_mesh(united.mesh).problems()) + ")";
+    }
+    result.reason += "; " + failure;
+    result.holes = united.holes;
+    result.largest_hole_boundary = united.largest_hole_boundary;
   }
 
   // Wrap, at the finest alpha that keeps the ball out of the holes left open.

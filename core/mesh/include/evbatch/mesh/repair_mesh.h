@@ -3,7 +3,9 @@
 // mended on its own surface: small holes are filled (CGAL PMP: triangulate, refine, fair), and
 // local defects (non-manifold spots, flipped, degenerate or duplicate triangles) go through CGAL's
 // polygon-soup repair and orientation first, which cuts them open into small holes to fill.
-// What that cannot mend (several components, large holes, a fill that failed) is alpha-wrapped
+// Several components (parts modelled apart and overlapping) are each closed the same way and
+// united by CGAL's corefinement. What that cannot mend (large holes, parts that intersect
+// themselves, a fill or union that failed) is alpha-wrapped
 // (CGAL::alpha_wrap_3) into a closed, single-component, 2-manifold surface at an alpha derived
 // from the mesh's own scale.
 
@@ -43,6 +45,9 @@ struct RepairOptions {
   // Wrap offset = bbox_diagonal / offset_relative (model units): how far outside the input the
   // wrap surface lies.
   double offset_relative = 600.0;
+  // Unite a mesh of several components on their own surfaces (each part's small holes filled,
+  // the closed parts joined by a corefinement union) instead of wrapping it.
+  bool unite_parts = true;
   // Wrap even a clean closed manifold (for uniform processing of a batch).
   bool always_wrap = false;
 
@@ -53,15 +58,19 @@ struct RepairOptions {
 struct RepairResult {
   TriangleMesh mesh;  // closed single-component 2-manifold (or the input, when passed through)
   // "none" (passed through), "filled" (holes filled on the original surface), "mended" (soup
-  // repaired and oriented, then holes filled) or "wrapped".
+  // repaired and oriented, then holes filled), "united" (several parts closed and united) or
+  // "wrapped".
   std::string action = "none";
   // Input vertex v is vertex v of `mesh` ("none" and "filled": fill patches only append).
   bool input_vertices_kept = true;
   bool wrapped = false;
   std::string reason;   // why: the MeshCheck problems, or "clean closed manifold"
-  int holes = 0;         // boundary loops of the input (0 unless the fill path ran)
+  int holes = 0;         // boundary loops of the input (0 unless the fill or unite path ran)
   int holes_filled = 0;  // loops filled on the original surface
-  int pieces_dropped = 0;  // small pieces mending cut off and dropped (max_dropped_area_share)
+  // Small pieces dropped (max_dropped_area_share): cut off by mending, or parts a union could
+  // not close or that overlap nothing.
+  int pieces_dropped = 0;
+  int parts_united = 0;  // closed parts joined into one surface ("united"), else 0
   double largest_hole_boundary = 0.0;  // longest boundary loop (model units), 0 without holes
   double alpha = 0.0;   // absolute wrap alpha used (model units); 0 when not wrapped
   // Which bound set the alpha: "finest", "open_hole" or "coarsest".
