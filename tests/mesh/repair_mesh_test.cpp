@@ -203,6 +203,21 @@ TEST(RepairMesh, ATinyPieceApartIsDroppedFromTheUnion) {
   EXPECT_TRUE(check_mesh(repaired.mesh).closed_manifold_single_component());
 }
 
+TEST(RepairMesh, APartInsideAnotherDisappearsInTheUnion) {
+  // An eye modelled as a closed sphere inside the head: the union's surface is the body alone.
+  const TriangleMesh body = ellipsoid(3, 1, 1, 16, 24);
+  TriangleMesh mesh = body;
+  append(&mesh, translated(ellipsoid(0.3, 0.3, 0.3, 8, 12), 2.0, 0.1, 0.2));
+  const MeshCheck check = check_mesh(mesh);
+  ASSERT_EQ(check.components, 2);
+  const RepairResult repaired = repair_mesh(mesh, check);
+  EXPECT_EQ(repaired.action, "united") << repaired.reason;
+  EXPECT_EQ(repaired.parts_united, 2);
+  EXPECT_EQ(repaired.mesh.vertices.size(), body.vertices.size());
+  EXPECT_EQ(repaired.mesh.triangles.size(), body.triangles.size());
+  EXPECT_TRUE(check_mesh(repaired.mesh).closed_manifold_single_component());
+}
+
 TEST(RepairMesh, PartsThatDoNotOverlapAreWrapped) {
   // Two bodies side by side: a union leaves two pieces, too large to drop; the wrap decides.
   TriangleMesh mesh = ellipsoid(3, 1, 1, 12, 16);
