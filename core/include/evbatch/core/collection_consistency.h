@@ -21,15 +21,15 @@ namespace evbatch {
 
 struct CollectionConsistencyOptions {
   // alpha: the support the direct answer gives its own pairs, in composed paths (each third
-  // model that agrees adds 1). Large values keep the direct answer; the zoo (5 third models per
-  // quadruped pair) needs >= 4 not to lose precision (rows `default+collection_direct_weight_*`
-  // of docs/ablation_smal_r.md and docs/ablation_zoo.md).
-  int direct_weight = 4;
+  // model that agrees adds 1). Large values keep the direct answer; 2 lets two agreeing third
+  // models overrule it. Chosen on SMAL_r half A (final precision 0.964 at 4, 0.968 at 3, 0.972 at
+  // 2, 0.975 at 1), confirmed on half B (0.914 at 2 to 4, 0.906 at 1), the zoo and the humans
+  // (rows `default+collection_*` of docs/ablation_generality_*.md).
+  int direct_weight = 2;
   // Pairs with less support are never returned (>= 1). Equal to direct_weight: a pair the direct
   // answer did not return needs as many agreeing third models as the direct answer counts for
-  // (with 1, composed pairs with little support fill in what the direct answer left out, mostly
-  // wrongly: row `default+collection_min_support_1`).
-  int min_support = 4;
+  // (with 1, composed pairs with little support fill in what the direct answer left out).
+  int min_support = 2;
   // k: each pair's support comes from at most this many third models (0: every one). 50: more
   // than any set measured here has (quality grows with k up to all: docs/performance.md,
   // "Collection stage"), so their figures are those of the full stage. The third models are the
