@@ -198,10 +198,10 @@ std::string close_part(Mesh* part, const RepairOptions& options, double max_leng
 // One surface from several overlapping parts (a head or limbs modelled apart, eyes inside the
 // head): each part's holes are filled on its own surface, and the closed parts are united by
 // CGAL's corefinement, which keeps their triangles outside the others and cuts them where they
-// meet. The union checks for self-intersections only near where the parts meet (a failure
-// there goes to the wrap). Parts that cannot be closed are dropped when they hold at most max_dropped_area_share
-// of the area, and so are pieces left apart from the largest (nothing overlaps them). Returns ""
-// on success, else why not.
+// meet. The union checks for self-intersections only near where the parts meet (a failure there
+// goes to the wrap). Parts that cannot be closed are dropped when they hold at most
+// max_dropped_area_share of the area, and so are pieces left apart from the largest (nothing
+// overlaps them). Returns "" on success, else why not.
 std::string unite_parts(const TriangleMesh& soup, const RepairOptions& options, double max_length,
                         RepairResult* result) {
   Mesh mesh;
@@ -349,13 +349,14 @@ RepairResult repair_mesh(const TriangleMesh& mesh, const MeshCheck& check,
       failure = std::string("uniting the parts failed: ") + e.what();
     }
     if (failure.empty()) {
-      if (check_mesh(united.mesh).closed_manifold_single_component()) {
+      const MeshCheck united_check = check_mesh(united.mesh);
+      if (united_check.closed_manifold_single_component()) {
         united.action = "united";
         united.input_vertices_kept = false;
         finish(united);
         return united;
       }
-      failure = "the united parts left defects (" + join(check_mesh(united.mesh).problems()) + ")";
+      failure = "the united parts left defects (" + join(united_check.problems()) + ")";
     }
     result.reason += "; " + failure;
     result.holes = united.holes;

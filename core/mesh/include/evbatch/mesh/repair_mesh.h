@@ -70,7 +70,8 @@ struct RepairResult {
   // Small pieces dropped (max_dropped_area_share): cut off by mending, or parts a union could
   // not close or that overlap nothing.
   int pieces_dropped = 0;
-  int parts_united = 0;  // closed parts joined into one surface ("united"), else 0
+  // Closed parts joined into one surface ("united"; 1 when the others were dropped), else 0.
+  int parts_united = 0;
   double largest_hole_boundary = 0.0;  // longest boundary loop (model units), 0 without holes
   double alpha = 0.0;   // absolute wrap alpha used (model units); 0 when not wrapped
   // Which bound set the alpha: "finest", "open_hole" or "coarsest".
