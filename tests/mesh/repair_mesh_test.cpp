@@ -142,21 +142,27 @@ double ellipsoid_level(const Eigen::Vector3d& p, const Eigen::Vector3d& centre,
   return ((p - centre).array() / axes.array()).square().sum();
 }
 
+// The repair of a mesh of `components` components, which must come out united and closed.
+RepairResult expect_united(const TriangleMesh& mesh, int components) {
+  const MeshCheck check = check_mesh(mesh);
+  EXPECT_EQ(check.components, components);
+  RepairResult repaired = repair_mesh(mesh, check);
+  EXPECT_EQ(repaired.action, "united") << repaired.reason;
+  EXPECT_FALSE(repaired.wrapped);
+  EXPECT_TRUE(check_mesh(repaired.mesh).closed_manifold_single_component());
+  return repaired;
+}
+
 TEST(RepairMesh, OverlappingPartsAreUnitedOnTheirOwnSurfaces) {
   // A body and a head modelled apart, the head sunk into the body's end (off its axis: on the
   // axis both meshes have edges in the same planes, and the cut leaves collinear triangles).
   TriangleMesh mesh = ellipsoid(3, 1, 1, 16, 24);
   const TriangleMesh head = translated(ellipsoid(0.8, 0.8, 0.8, 12, 16), 3.2, 0.11, 0.07);
   append(&mesh, head);
-  const MeshCheck check = check_mesh(mesh);
-  ASSERT_EQ(check.components, 2);
-  const RepairResult repaired = repair_mesh(mesh, check);
-  EXPECT_EQ(repaired.action, "united") << repaired.reason;
-  EXPECT_FALSE(repaired.wrapped);
+  const RepairResult repaired = expect_united(mesh, 2);
   EXPECT_EQ(repaired.parts_united, 2);
   EXPECT_EQ(repaired.holes, 0);
   EXPECT_EQ(repaired.pieces_dropped, 0);
-  EXPECT_TRUE(check_mesh(repaired.mesh).closed_manifold_single_component());
   // Every vertex lies on one of the parts and inside neither: the union's surface. The
   // polyhedral parts lie within a few percent of their implicit surfaces.
   const Eigen::Vector3d body_centre(0, 0, 0), body_axes(3, 1, 1);
@@ -178,14 +184,10 @@ TEST(RepairMesh, OverlappingPartsAreUnitedOnTheirOwnSurfaces) {
 TEST(RepairMesh, APartWithASmallHoleIsFilledBeforeTheUnion) {
   TriangleMesh mesh = ellipsoid(3, 1, 1, 16, 24);
   append(&mesh, translated(punch_holes(ellipsoid(0.8, 0.8, 0.8, 12, 16), {100}), 3.2, 0.11, 0.07));
-  const MeshCheck check = check_mesh(mesh);
-  ASSERT_EQ(check.components, 2);
-  ASSERT_EQ(check.boundary_edges, 3);
-  const RepairResult repaired = repair_mesh(mesh, check);
-  EXPECT_EQ(repaired.action, "united") << repaired.reason;
+  ASSERT_EQ(check_mesh(mesh).boundary_edges, 3);
+  const RepairResult repaired = expect_united(mesh, 2);
   EXPECT_EQ(repaired.holes, 1);
   EXPECT_EQ(repaired.holes_filled, 1);
-  EXPECT_TRUE(check_mesh(repaired.mesh).closed_manifold_single_component());
 }
 
 TEST(RepairMesh, ATinyPieceApartIsDroppedFromTheUnion) {
@@ -194,13 +196,9 @@ TEST(RepairMesh, ATinyPieceApartIsDroppedFromTheUnion) {
   TriangleMesh speck = tetrahedron(0, 3, 0);  // far from both parts: 0.1 units across
   for (auto& p : speck.vertices) p = Eigen::Vector3d(0, 3, 0) + 0.1 * (p - Eigen::Vector3d(0, 3, 0));
   append(&mesh, speck);
-  const MeshCheck check = check_mesh(mesh);
-  ASSERT_EQ(check.components, 3);
-  const RepairResult repaired = repair_mesh(mesh, check);
-  EXPECT_EQ(repaired.action, "united") << repaired.reason;
+  const RepairResult repaired = expect_united(mesh, 3);
   EXPECT_EQ(repaired.parts_united, 3);
   EXPECT_EQ(repaired.pieces_dropped, 1);
-  EXPECT_TRUE(check_mesh(repaired.mesh).closed_manifold_single_component());
 }
 
 TEST(RepairMesh, APartInsideAnotherDisappearsInTheUnion) {
@@ -208,14 +206,10 @@ TEST(RepairMesh, APartInsideAnotherDisappearsInTheUnion) {
   const TriangleMesh body = ellipsoid(3, 1, 1, 16, 24);
   TriangleMesh mesh = body;
   append(&mesh, translated(ellipsoid(0.3, 0.3, 0.3, 8, 12), 2.0, 0.1, 0.2));
-  const MeshCheck check = check_mesh(mesh);
-  ASSERT_EQ(check.components, 2);
-  const RepairResult repaired = repair_mesh(mesh, check);
-  EXPECT_EQ(repaired.action, "united") << repaired.reason;
+  const RepairResult repaired = expect_united(mesh, 2);
   EXPECT_EQ(repaired.parts_united, 2);
   EXPECT_EQ(repaired.mesh.vertices.size(), body.vertices.size());
   EXPECT_EQ(repaired.mesh.triangles.size(), body.triangles.size());
-  EXPECT_TRUE(check_mesh(repaired.mesh).closed_manifold_single_component());
 }
 
 TEST(RepairMesh, PartsThatDoNotOverlapAreWrapped) {
