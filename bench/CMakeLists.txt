@@ -20,6 +20,7 @@ add_executable(evbatch_bench
   bench_matching.cpp
   bench_features.cpp
   bench_extraction.cpp
+  bench_repair.cpp
   bench_t4.cpp
   synthetic_pairs.cpp
   real_feature_graphs.cpp
@@ -31,3 +32,5 @@ get_filename_component(EVBATCH_BENCH_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared
 target_compile_definitions(evbatch_bench PRIVATE
   EVBATCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   EVBATCH_SHARED_DIR="${EVBATCH_BENCH_SHARED_DIR}")
+# The repair benchmarks build their meshes with the mesh suites' generators (header only).
+target_include_directories(evbatch_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/mesh)

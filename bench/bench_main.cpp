@@ -118,6 +118,7 @@ int main(int argc, char** argv) {
   evbatch::bench::register_feature_benchmarks(environment);
   evbatch::bench::register_t4_benchmarks();
   evbatch::bench::register_extraction_benchmarks(environment);
+  evbatch::bench::register_repair_benchmarks();
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();
   if (!temp_dir.empty()) {

@@ -22,5 +22,7 @@ void register_feature_benchmarks(const BenchEnvironment& environment);
 void register_t4_benchmarks();
 // extract_skeleton/*.
 void register_extraction_benchmarks(const BenchEnvironment& environment);
+// repair_mesh/*: a mesh of several parts united.
+void register_repair_benchmarks();
 
 }  // namespace evbatch::bench

@@ -154,8 +154,8 @@ RepairResult expect_united(const TriangleMesh& mesh, int components) {
 }
 
 TEST(RepairMesh, OverlappingPartsAreUnitedOnTheirOwnSurfaces) {
-  // A body and a head modelled apart, the head sunk into the body's end (off its axis: on the
-  // axis both meshes have edges in the same planes, and the cut leaves collinear triangles).
+  // A body and a head modelled apart, the head sunk into the body's end (off its axis, so
+  // that no sliver needs removing: PartsWithEdgesInOnePlaneAreUnitedWithoutSlivers).
   TriangleMesh mesh = ellipsoid(3, 1, 1, 16, 24);
   const TriangleMesh head = translated(ellipsoid(0.8, 0.8, 0.8, 12, 16), 3.2, 0.11, 0.07);
   append(&mesh, head);
@@ -179,6 +179,16 @@ TEST(RepairMesh, OverlappingPartsAreUnitedOnTheirOwnSurfaces) {
   }
   EXPECT_GT(on_body, 300);  // most of the body's 362 vertices (those inside the head are gone)
   EXPECT_GT(on_head, 100);  // and of the head's 178
+}
+
+TEST(RepairMesh, PartsWithEdgesInOnePlaneAreUnitedWithoutSlivers) {
+  // The head on the body's axis: both meshes have edges in the planes y = 0 and z = 0, and the
+  // cut along them leaves triangles of zero area, which are flipped or collapsed away.
+  TriangleMesh mesh = ellipsoid(3, 1, 1, 16, 24);
+  append(&mesh, translated(ellipsoid(0.8, 0.8, 0.8, 12, 16), 3.2, 0, 0));
+  const RepairResult repaired = expect_united(mesh, 2);
+  EXPECT_EQ(repaired.parts_united, 2);
+  EXPECT_EQ(check_mesh(repaired.mesh).degenerate_triangles, 0);
 }
 
 TEST(RepairMesh, APartWithASmallHoleIsFilledBeforeTheUnion) {

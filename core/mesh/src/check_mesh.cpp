@@ -87,7 +87,7 @@ MeshCheck check_mesh(const TriangleMesh& mesh) {
     }
     check.bbox_diagonal = (check.bbox_max - check.bbox_min).norm();
   }
-  const double area_tolerance = 1e-12 * check.bbox_diagonal * check.bbox_diagonal;
+  const double area_tolerance = kDegenerateAreaRelative * check.bbox_diagonal * check.bbox_diagonal;
 
   // Triangles usable for topology: indices in range and three distinct vertices.
   std::vector<int> topological;

@@ -8,6 +8,7 @@
 #include <CGAL/Polygon_mesh_processing/orient_polygon_soup.h>
 #include <CGAL/Polygon_mesh_processing/orientation.h>
 #include <CGAL/Polygon_mesh_processing/polygon_soup_to_polygon_mesh.h>
+#include <CGAL/Polygon_mesh_processing/repair_degeneracies.h>
 #include <CGAL/Polygon_mesh_processing/repair_polygon_soup.h>
 #include <CGAL/Polygon_mesh_processing/triangulate_hole.h>
 #include <CGAL/Surface_mesh.h>
@@ -195,6 +196,28 @@ std::string close_part(Mesh* part, const RepairOptions& options, double max_leng
   return "";
 }
 
+// Removes the triangles of (numerically) zero area that a union leaves where two parts meet
+// along edges in one plane (mirror-symmetric parts modelled apart both have edges in the
+// symmetry plane): CGAL flips caps and collapses needles among them, collapses no longer than
+// diagonal / 1000. The caller's check_mesh says whether any is left.
+void remove_slivers(Mesh* mesh, double diagonal) {
+  const double tolerance = kDegenerateAreaRelative * diagonal * diagonal;
+  std::vector<Mesh::Face_index> slivers;
+  for (Mesh::Face_index f : mesh->faces()) {
+    const auto h = mesh->halfedge(f);
+    const Point& a = mesh->point(mesh->source(h));
+    const Point& b = mesh->point(mesh->target(h));
+    const Point& c = mesh->point(mesh->target(mesh->next(h)));
+    const auto cross = CGAL::cross_product(b - a, c - a);
+    if (std::sqrt(CGAL::to_double(cross.squared_length())) <= tolerance) slivers.push_back(f);
+  }
+  if (slivers.empty()) return;
+  constexpr double kCapCosine = -0.996;  // an angle above ~175 degrees makes a cap
+  constexpr double kNeedleRatio = 100.0;  // longest / shortest edge above this makes a needle
+  (void)PMP::experimental::remove_almost_degenerate_faces(slivers, *mesh, kCapCosine,
+                                                          kNeedleRatio, 1e-3 * diagonal);
+}
+
 // One surface from several overlapping parts (a head or limbs modelled apart, eyes inside the
 // head): each part's holes are filled on its own surface, and the closed parts are united by
 // CGAL's corefinement, which keeps their triangles outside the others and cuts them where they
@@ -203,7 +226,7 @@ std::string close_part(Mesh* part, const RepairOptions& options, double max_leng
 // max_dropped_area_share of the area, and so are pieces left apart from the largest (nothing
 // overlaps them). Returns "" on success, else why not.
 std::string unite_parts(const TriangleMesh& soup, const RepairOptions& options, double max_length,
-                        RepairResult* result) {
+                        double diagonal, RepairResult* result) {
   Mesh mesh;
   if (!internal::build_surface_mesh(soup, &mesh) && !mend_soup(soup, &mesh)) {
     return "the parts could not be mended";
@@ -244,9 +267,10 @@ std::string unite_parts(const TriangleMesh& soup, const RepairOptions& options, 
     }
     united = std::move(out);
   }
+  remove_slivers(&united, diagonal);
   const int apart = drop_small_pieces(&united, options.max_dropped_area_share);
   if (apart < 0) return "parts that do not overlap hold too much of the surface";
-  united.collect_garbage();  // the union's output can hold removed elements too
+  united.collect_garbage();  // the union's output and the sliver removal leave removed elements
   result->pieces_dropped += apart;
   result->parts_united = static_cast<int>(closed.size());
   result->mesh = to_soup(united);
@@ -343,8 +367,8 @@ RepairResult repair_mesh(const TriangleMesh& mesh, const MeshCheck& check,
     RepairResult united = result;
     std::string failure;
     try {
-      failure = unite_parts(mesh, options,
-                            options.max_hole_boundary_relative * check.bbox_diagonal, &united);
+      failure = unite_parts(mesh, options, options.max_hole_boundary_relative * check.bbox_diagonal,
+                            check.bbox_diagonal, &united);
     } catch (const std::exception& e) {
       failure = std::string("uniting the parts failed: ") + e.what();
     }

@@ -9,12 +9,15 @@
 
 namespace evbatch::mesh {
 
+// A triangle is degenerate when |cross product of two edges| <= this x bbox_diagonal^2.
+inline constexpr double kDegenerateAreaRelative = 1e-12;
+
 struct MeshCheck {
   int vertices = 0;
   int triangles = 0;
   // Connected components of triangles (sharing a vertex joins them); isolated vertices excluded.
   int components = 0;
-  // Triangles with a repeated vertex index or (numerically) zero area: |cross| <= 1e-12 diag^2.
+  // Triangles with a repeated vertex index or (numerically) zero area (kDegenerateAreaRelative).
   int degenerate_triangles = 0;
   // Undirected edges with exactly one incident triangle.
   int boundary_edges = 0;
