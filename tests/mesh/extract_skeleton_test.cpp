@@ -75,7 +75,7 @@ TEST(RepairMesh, RejectsOutOfRangeIndex) {
 }
 
 // Broken versions of an elongated ellipsoid: each is repaired (holes filled, mended on its own
-// surface, or wrapped: `action`) and still gives a skeleton.
+// surface, parts united, or wrapped: `action`) and still gives a skeleton.
 struct BrokenCase {
   const char* name;
   TriangleMesh mesh;
@@ -122,7 +122,14 @@ std::vector<BrokenCase> broken_cases() {
   {
     TriangleMesh m = base;
     append(&m, tetrahedron(10, 0, 0));
-    cases.push_back({"two components", m, "wrapped"});
+    cases.push_back({"two components", m, "wrapped"});  // apart and too large to drop
+  }
+  {
+    TriangleMesh m = base;
+    TriangleMesh head = ellipsoid(0.8, 0.8, 0.8, 8, 12);
+    for (auto& p : head.vertices) p += Eigen::Vector3d(3.2, 0.11, 0.07);
+    append(&m, head);
+    cases.push_back({"overlapping parts", m, "united"});
   }
   return cases;
 }
