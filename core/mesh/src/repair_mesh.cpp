@@ -1,5 +1,6 @@
 #include "evbatch/mesh/repair_mesh.h"
 
+#include <CGAL/Exact_predicates_exact_constructions_kernel.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Polygon_mesh_processing/border.h>
 #include <CGAL/Polygon_mesh_processing/connected_components.h>
@@ -30,6 +31,11 @@ namespace {
 using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
 using Point = Kernel::Point_3;
 using Mesh = internal::SurfaceMesh;
+// The union runs on exact constructions: with inexact ones CGAL rounds the intersection points
+// from lazily evaluated intervals, whose width depends on what else forced an exact evaluation
+// (assertions do in a Debug build), so two builds would cut the parts at different doubles.
+using ExactKernel = CGAL::Exact_predicates_exact_constructions_kernel;
+using ExactMesh = CGAL::Surface_mesh<ExactKernel::Point_3>;
 namespace PMP = CGAL::Polygon_mesh_processing;
 
 std::string join(const std::vector<std::string>& parts) {
@@ -196,6 +202,45 @@ std::string close_part(Mesh* part, const RepairOptions& options, double max_leng
   return "";
 }
 
+// The same mesh on exact points (vertex and face order kept).
+ExactMesh to_exact(const Mesh& mesh) {
+  ExactMesh out;
+  std::vector<ExactMesh::Vertex_index> vertex(mesh.number_of_vertices() + mesh.number_of_removed_vertices());
+  for (Mesh::Vertex_index v : mesh.vertices()) {
+    const Point& p = mesh.point(v);
+    vertex[v.idx()] = out.add_vertex(ExactKernel::Point_3(p.x(), p.y(), p.z()));
+  }
+  for (Mesh::Face_index f : mesh.faces()) {
+    std::vector<ExactMesh::Vertex_index> corners;
+    for (Mesh::Vertex_index v : CGAL::vertices_around_face(mesh.halfedge(f), mesh)) {
+      corners.push_back(vertex[v.idx()]);
+    }
+    out.add_face(corners);
+  }
+  return out;
+}
+
+// The exact mesh rounded to doubles, each coordinate from its exact value (the same bits from
+// any build), vertex and face order kept.
+Mesh to_inexact(const ExactMesh& mesh) {
+  Mesh out;
+  std::vector<Mesh::Vertex_index> vertex(mesh.number_of_vertices() + mesh.number_of_removed_vertices());
+  for (ExactMesh::Vertex_index v : mesh.vertices()) {
+    const ExactKernel::Point_3& p = mesh.point(v);
+    vertex[v.idx()] = out.add_vertex(Point(CGAL::to_double(CGAL::exact(p.x())),
+                                           CGAL::to_double(CGAL::exact(p.y())),
+                                           CGAL::to_double(CGAL::exact(p.z()))));
+  }
+  for (ExactMesh::Face_index f : mesh.faces()) {
+    std::vector<Mesh::Vertex_index> corners;
+    for (ExactMesh::Vertex_index v : CGAL::vertices_around_face(mesh.halfedge(f), mesh)) {
+      corners.push_back(vertex[v.idx()]);
+    }
+    out.add_face(corners);
+  }
+  return out;
+}
+
 // Removes the triangles of (numerically) zero area that a union leaves where two parts meet
 // along edges in one plane (mirror-symmetric parts modelled apart both have edges in the
 // symmetry plane): CGAL flips caps and collapses needles among them, collapses no longer than
@@ -253,20 +298,21 @@ std::string unite_parts(const TriangleMesh& soup, const RepairOptions& options, 
   }
   std::stable_sort(closed.begin(), closed.end(),
                    [](const auto& a, const auto& b) { return a.first > b.first; });
-  Mesh united = parts[closed.front().second];
+  ExactMesh exact_union = to_exact(parts[closed.front().second]);
   for (std::size_t k = 1; k < closed.size(); ++k) {
-    Mesh out;
+    ExactMesh part = to_exact(parts[closed[k].second]);
+    ExactMesh out;
     try {
-      if (!PMP::corefine_and_compute_union(
-              united, parts[closed[k].second], out,
-              CGAL::parameters::throw_on_self_intersection(true))) {
+      if (!PMP::corefine_and_compute_union(exact_union, part, out,
+                                           CGAL::parameters::throw_on_self_intersection(true))) {
         return "the union of the parts is not a manifold";
       }
     } catch (const PMP::Corefinement::Self_intersection_exception&) {
       return "the parts intersect themselves where they meet";
     }
-    united = std::move(out);
+    exact_union = std::move(out);
   }
+  Mesh united = to_inexact(exact_union);
   remove_slivers(&united, diagonal);
   const int apart = drop_small_pieces(&united, options.max_dropped_area_share);
   if (apart < 0) return "parts that do not overlap hold too much of the surface";
