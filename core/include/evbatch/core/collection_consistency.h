@@ -21,10 +21,10 @@ namespace evbatch {
 
 struct CollectionConsistencyOptions {
   // alpha: the support the direct answer gives its own pairs, in composed paths (each third
-  // model that agrees adds 1). Large values keep the direct answer; 2 lets two agreeing third
-  // models overrule it. Chosen on SMAL_r half A (final precision 0.964 at 4, 0.968 at 3, 0.972 at
-  // 2, 0.975 at 1), confirmed on half B (0.914 at 2 to 4, 0.906 at 1), the zoo and the humans
-  // (rows `default+collection_*` of docs/ablation_generality_*.md).
+  // model that agrees adds 1). Large values keep the direct answer; at 2, three third models that
+  // agree on another partner overrule it. Chosen on SMAL_r half A, confirmed on half B, the zoo
+  // and the humans (rows `default+collection_*` of docs/ablation_generality_*.md; README,
+  // "The direct answer's weight in the collection stage").
   int direct_weight = 2;
   // Pairs with less support are never returned (>= 1). Equal to direct_weight: a pair the direct
   // answer did not return needs as many agreeing third models as the direct answer counts for
