@@ -202,17 +202,18 @@ std::string close_part(Mesh* part, const RepairOptions& options, double max_leng
   return "";
 }
 
-// The same mesh on exact points (vertex and face order kept).
-ExactMesh to_exact(const Mesh& mesh) {
-  ExactMesh out;
-  std::vector<ExactMesh::Vertex_index> vertex(mesh.number_of_vertices() + mesh.number_of_removed_vertices());
-  for (Mesh::Vertex_index v : mesh.vertices()) {
-    const Point& p = mesh.point(v);
-    vertex[v.idx()] = out.add_vertex(ExactKernel::Point_3(p.x(), p.y(), p.z()));
+// `mesh` on another point type, each point through `convert` (vertex and face order kept).
+template <class Out, class In, class Convert>
+Out with_points(const In& mesh, Convert convert) {
+  Out out;
+  std::vector<typename Out::Vertex_index> vertex(mesh.number_of_vertices() +
+                                                 mesh.number_of_removed_vertices());
+  for (typename In::Vertex_index v : mesh.vertices()) {
+    vertex[v.idx()] = out.add_vertex(convert(mesh.point(v)));
   }
-  for (Mesh::Face_index f : mesh.faces()) {
-    std::vector<ExactMesh::Vertex_index> corners;
-    for (Mesh::Vertex_index v : CGAL::vertices_around_face(mesh.halfedge(f), mesh)) {
+  for (typename In::Face_index f : mesh.faces()) {
+    std::vector<typename Out::Vertex_index> corners;
+    for (typename In::Vertex_index v : CGAL::vertices_around_face(mesh.halfedge(f), mesh)) {
       corners.push_back(vertex[v.idx()]);
     }
     out.add_face(corners);
@@ -220,25 +221,17 @@ ExactMesh to_exact(const Mesh& mesh) {
   return out;
 }
 
-// The exact mesh rounded to doubles, each coordinate from its exact value (the same bits from
-// any build), vertex and face order kept.
+ExactMesh to_exact(const Mesh& mesh) {
+  return with_points<ExactMesh>(
+      mesh, [](const Point& p) { return ExactKernel::Point_3(p.x(), p.y(), p.z()); });
+}
+
+// Each coordinate rounded from its exact value: the same bits from any build.
 Mesh to_inexact(const ExactMesh& mesh) {
-  Mesh out;
-  std::vector<Mesh::Vertex_index> vertex(mesh.number_of_vertices() + mesh.number_of_removed_vertices());
-  for (ExactMesh::Vertex_index v : mesh.vertices()) {
-    const ExactKernel::Point_3& p = mesh.point(v);
-    vertex[v.idx()] = out.add_vertex(Point(CGAL::to_double(CGAL::exact(p.x())),
-                                           CGAL::to_double(CGAL::exact(p.y())),
-                                           CGAL::to_double(CGAL::exact(p.z()))));
-  }
-  for (ExactMesh::Face_index f : mesh.faces()) {
-    std::vector<Mesh::Vertex_index> corners;
-    for (ExactMesh::Vertex_index v : CGAL::vertices_around_face(mesh.halfedge(f), mesh)) {
-      corners.push_back(vertex[v.idx()]);
-    }
-    out.add_face(corners);
-  }
-  return out;
+  return with_points<Mesh>(mesh, [](const ExactKernel::Point_3& p) {
+    return Point(CGAL::to_double(CGAL::exact(p.x())), CGAL::to_double(CGAL::exact(p.y())),
+                 CGAL::to_double(CGAL::exact(p.z())));
+  });
 }
 
 // Removes the triangles of (numerically) zero area that a union leaves where two parts meet
