@@ -188,6 +188,12 @@ RunConfig parse_config(const json& j, const std::string& source, const std::stri
     } else if (pairs.is_string() && pairs.get<std::string>() == "within_class") {
       config.pair_selection = PairSelection::kWithinClass;
     } else if (pairs.is_array()) {
+      // An empty list would select no pair and load no model, and the run would write empty
+      // results without a word: almost always a generated config that lost its pairs.
+      if (pairs.empty()) {
+        throw ConfigError(source, "/pairs",
+                          "an empty list selects no pair and no model; list pairs or use \"all\"");
+      }
       config.pair_selection = PairSelection::kList;
       std::set<std::string> ids;
       for (const ModelSpec& m : config.models) ids.insert(m.id);

@@ -76,6 +76,10 @@ TEST(E2eSkeleton, DirectCommandsShareTheSkeletonCache) {
       dir / "logs");
   ASSERT_EQ(first.exit_code, 0) << first.err;
   EXPECT_EQ(cache_entries(cache), 1);
+  // The second line says what the extraction decided and where the skeleton came from.
+  EXPECT_NE(first.out.find("  repair "), std::string::npos) << first.out;
+  EXPECT_NE(first.out.find(" raw nodes, junctions "), std::string::npos) << first.out;
+  EXPECT_EQ(first.out.find("from the cache"), std::string::npos) << first.out;
   const ProcessResult match =
       run_evbatch({"match", cow.string(), elephant.string(), "--cache", cache.string(), "--out",
                    (dir / "match.json").string()},
@@ -88,6 +92,7 @@ TEST(E2eSkeleton, DirectCommandsShareTheSkeletonCache) {
       dir / "logs");
   ASSERT_EQ(again.exit_code, 0) << again.err;
   EXPECT_EQ(cache_entries(cache), 2);
+  EXPECT_NE(again.out.find("from the cache"), std::string::npos) << again.out;
   EXPECT_TRUE(read_bytes(dir / "a.json") == read_bytes(dir / "b.json"));
   // --no-cache neither reads nor writes the cache.
   const ProcessResult skipped = run_evbatch({"skeleton", cow.string(), "--cache", cache.string(),

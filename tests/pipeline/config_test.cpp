@@ -396,6 +396,11 @@ TEST_F(ConfigTest, UnknownIdInPairs) {
   expect_error(config_with(kTwoModels, R"(, "pairs": [["cow", "cow"]])"), "/pairs/0", "itself");
 }
 
+TEST_F(ConfigTest, AnEmptyPairListIsRefused) {
+  // It would load no model and write empty results without a word.
+  expect_error(config_with(kTwoModels, R"(, "pairs": [])"), "/pairs", "selects no pair");
+}
+
 TEST_F(ConfigTest, InvalidJson) {
   expect_error(R"({"name": "t", "models": [)", "", "invalid JSON");
   expect_error(R"({"name": "t",, })", "", "invalid JSON");

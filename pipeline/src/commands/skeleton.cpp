@@ -18,6 +18,34 @@ void add_skeleton(CLI::App& app, SkeletonCommand& c) {
   add_cache_options(*c.app, c.cache);
 }
 
+namespace {
+
+// What the extraction decided, as models.json records it: the repair and its reason, the
+// remeshing's vertex counts, what simplification did, and whether the cache answered.
+std::string extraction_line(const PreparedModel& model) {
+  const nlohmann::json& e = model.extraction;
+  const nlohmann::json repair = e.value("repair", nlohmann::json::object());
+  const nlohmann::json remesh = e.value("remesh", nlohmann::json::object());
+  std::string line = "  repair " + repair.value("action", std::string("?"));
+  const std::string reason = repair.value("reason", std::string());
+  if (!reason.empty()) line += " (" + reason + ")";
+  if (remesh.value("remeshed", false)) {
+    line += "; remeshed " + std::to_string(remesh.value("vertices_before", 0)) + " -> " +
+            std::to_string(remesh.value("vertices_after", 0)) + " vertices";
+  } else {
+    line += "; not remeshed";
+  }
+  const SimplifySkeletonResult& s = model.simplified;
+  line += "; " + std::to_string(model.raw_skeleton_nodes) + " raw nodes, junctions " +
+          std::to_string(s.junctions_before) + " -> " + std::to_string(s.junctions_after) +
+          ", terminals " + std::to_string(s.terminals_before) + " -> " +
+          std::to_string(s.terminals_after);
+  line += model.cache_hit ? "; from the cache" : "";
+  return line;
+}
+
+}  // namespace
+
 int run_skeleton(const SkeletonCommand& c, const std::string& executable) {
   const DirectContext direct = direct_context(c.config, c.cache);
   const PreparedModel model = prepare_direct(c.mesh, direct, executable);
@@ -29,6 +57,7 @@ int run_skeleton(const SkeletonCommand& c, const std::string& executable) {
   std::printf("%s: %d skeletal nodes, %d junctions, %d terminals\n", c.mesh.c_str(),
               model.simplified.skeleton.node_count(), model.features.junction_count,
               model.features.size() - model.features.junction_count);
+  std::printf("%s\n", extraction_line(model).c_str());
   return 0;
 }
 
