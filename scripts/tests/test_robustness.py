@@ -352,6 +352,22 @@ summary = {"precision": 0.9 - 0.01 * k, "recall": 0.85 - 0.005 * k, "failed_mode
 if os.environ.get("FAKE_NO_COVERAGE") != "1":
     summary["coverage"] = {"landmarks": 8, "labelled": 8 - k % 2, "share": (8 - k % 2) / 8,
                            "labelled_per_model": (8 - k % 2) / 2}
+if os.environ.get("FAKE_PAIRS") == "1":
+    # Per-pair results as a run with the collection stage writes them: model m's pairs score
+    # correct = 10 - k - (position of m in id order) of 10 judged, 12 landmarks.
+    ids = sorted(m["id"] for m in config["models"])
+    summary["method"] = "collection_consistency"
+    summary["methods"] = {}
+    with open(os.path.join(out, "models.json"), "w") as f:
+        json.dump([{"id": i, "class": "ball", "landmarks": 2,
+                    "labelled_features": 2 - (n + k) % 2}
+                   for n, i in enumerate(ids)], f)
+    pairs = [{"a": a, "b": b, "scored": True,
+              "counts": {"correct": 10 - k - ids.index(a), "judged": 10, "ground_truth": 12,
+                         "returned": 11}}
+             for x, a in enumerate(ids) for b in ids[x + 1:]]
+    with open(os.path.join(out, "collection.json"), "w") as f:
+        json.dump({"pairs": pairs}, f)
 with open(os.path.join(out, "summary.json"), "w") as f:
     json.dump(summary, f)
 '''
@@ -460,6 +476,51 @@ class RobustnessDriver(unittest.TestCase):
                 result = self.run_driver(os.path.join(self.dir, "bad"), "--set", bad)
                 self.assertEqual(result.returncode, 2)
                 self.assertIn("--set", result.stderr)
+
+    def test_halves_are_reported_when_the_runs_keep_per_pair_results(self):
+        # Four models: half A = a, c (even positions in id order), half B = b, d.
+        with open(self.config) as f:
+            config = json.load(f)
+        vertices, faces = icosphere(2)
+        for name in ("c", "d"):
+            write_off(os.path.join(self.dir, "set", name + ".off"), vertices, faces)
+            config["models"].append({"id": name, "mesh": f"set/{name}.off", "class": "ball"})
+        with open(self.config, "w") as f:
+            json.dump(config, f)
+        out = os.path.join(self.dir, "r")
+        result = self.run_driver(out, env={"FAKE_PAIRS": "1"})
+        self.assertEqual(result.returncode, 0, result.stderr)
+        with open(os.path.join(out, "robustness.json")) as f:
+            report = json.load(f)
+        self.assertEqual(list(report), ["clean", "variants", "goal", "seed", "halves"])
+        # The clean set (k = 0): half A is the pair (a, c), correct 10 of 10; half B (b, d), 9.
+        # Labelled features per model (the stand-in's models.json): a 2, b 1, c 2, d 1.
+        clean = report["halves"]["clean"]
+        self.assertEqual(clean["A"], {"pairs": 1, "precision": 1.0, "recall": 10 / 12,
+                                      "labelled_per_model": 2.0})
+        self.assertEqual(clean["B"], {"pairs": 1, "precision": 0.9, "recall": 9 / 12,
+                                      "labelled_per_model": 1.0})
+        self.assertEqual(list(report["halves"]["variants"]), ["noise", "rotated_scaled", "holes"])
+        for variant, row in report["halves"]["variants"].items():
+            for name in ("A", "B"):
+                h = row[name]
+                self.assertAlmostEqual(h["d_precision"], h["precision"] - clean[name]["precision"],
+                                       places=8, msg=variant)
+                self.assertEqual(h["pass"], abs(h["d_precision"]) <= 0.03
+                                 and abs(h["d_recall"]) <= 0.03
+                                 and abs(h["d_labelled_per_model"]) <= 0.2, variant)
+        with open(os.path.join(out, "robustness.md")) as f:
+            table = f.read()
+        self.assertIn("| clean | 1.000 | 0.833 |  |  |  |  | 0.900 | 0.750 |", table)
+        passed = {n: sum(r[n]["pass"] for r in report["halves"]["variants"].values())
+                  for n in ("A", "B")}
+        self.assertIn(f"Within the goal: half A {passed['A']} of 3, half B {passed['B']} of 3",
+                      table)
+        # Without per-pair results (the other tests' stand-in) there is no "halves" entry.
+        result = self.run_driver(os.path.join(self.dir, "plain"))
+        self.assertEqual(result.returncode, 0, result.stderr)
+        with open(os.path.join(self.dir, "plain", "robustness.json")) as f:
+            self.assertNotIn("halves", json.load(f))
 
     def test_missing_coverage_fails_clearly(self):
         result = self.run_driver(os.path.join(self.dir, "r"), env={"FAKE_NO_COVERAGE": "1"})
