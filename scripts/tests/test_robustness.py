@@ -423,7 +423,11 @@ class RobustnessDriver(unittest.TestCase):
                 self.assertEqual(a.read(), b.read(), name)
         with open(os.path.join(outs[0], "robustness.json")) as f:
             report = json.load(f)
-        self.assertEqual(list(report), ["clean", "variants", "goal", "seed"])
+        self.assertEqual(list(report), ["clean", "variants", "variants_mean", "goal", "seed"])
+        for key in ("precision", "recall", "coverage", "labelled_per_model"):
+            self.assertAlmostEqual(report["variants_mean"][key],
+                                   sum(r[key] for r in report["variants"].values()) / 3,
+                                   places=12, msg=key)
         self.assertEqual(report["seed"], 5)
         self.assertEqual(report["clean"], {"precision": 0.9, "recall": 0.85, "coverage": 1.0,
                                            "labelled_per_model": 4.0})
@@ -447,6 +451,7 @@ class RobustnessDriver(unittest.TestCase):
         with open(os.path.join(outs[0], "robustness.md")) as f:
             table = f.read()
         self.assertIn("| clean | 0.900 | 0.850 | 1.000 | 4.00 |", table)
+        self.assertIn("| mean of the variants | ", table)
         # A second run reuses the variant meshes.
         result = self.run_driver(outs[0], "--seed", "5")
         self.assertIn("(2 reused)", result.stderr)
@@ -492,7 +497,8 @@ class RobustnessDriver(unittest.TestCase):
         self.assertEqual(result.returncode, 0, result.stderr)
         with open(os.path.join(out, "robustness.json")) as f:
             report = json.load(f)
-        self.assertEqual(list(report), ["clean", "variants", "goal", "seed", "halves"])
+        self.assertEqual(list(report),
+                         ["clean", "variants", "variants_mean", "goal", "seed", "halves"])
         # The clean set (k = 0): half A is the pair (a, c), correct 10 of 10; half B (b, d), 9.
         # Labelled features per model (the stand-in's models.json): a 2, b 1, c 2, d 1.
         clean = report["halves"]["clean"]
