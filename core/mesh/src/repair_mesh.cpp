@@ -262,9 +262,11 @@ void remove_slivers(Mesh* mesh, double diagonal) {
 // meet. The union checks for self-intersections only near where the parts meet (a failure there
 // goes to the wrap). Parts that cannot be closed are dropped when they hold at most
 // max_dropped_area_share of the area, and so are pieces left apart from the largest (nothing
-// overlaps them). Returns "" on success, else why not.
-std::string unite_parts(const TriangleMesh& soup, const RepairOptions& options, double max_length,
-                        double diagonal, RepairResult* result) {
+// overlaps them). `diagonal`: the input's bounding-box diagonal, which scales the hole bound and
+// the sliver removal. Returns "" on success, else why not.
+std::string unite_parts(const TriangleMesh& soup, const RepairOptions& options, double diagonal,
+                        RepairResult* result) {
+  const double max_length = options.max_hole_boundary_relative * diagonal;
   Mesh mesh;
   if (!internal::build_surface_mesh(soup, &mesh) && !mend_soup(soup, &mesh)) {
     return "the parts could not be mended";
@@ -406,8 +408,7 @@ RepairResult repair_mesh(const TriangleMesh& mesh, const MeshCheck& check,
     RepairResult united = result;
     std::string failure;
     try {
-      failure = unite_parts(mesh, options, options.max_hole_boundary_relative * check.bbox_diagonal,
-                            check.bbox_diagonal, &united);
+      failure = unite_parts(mesh, options, check.bbox_diagonal, &united);
     } catch (const std::exception& e) {
       failure = std::string("uniting the parts failed: ") + e.what();
     }
