@@ -5,6 +5,7 @@ include(CGAL_Eigen3_support)  # CGAL's MCF solves its sparse systems with Eigen
 
 add_library(evbatch_mesh STATIC
   src/read_mesh.cpp
+  src/canonical_order.cpp
   src/check_mesh.cpp
   src/repair_mesh.cpp
   src/remesh_mesh.cpp

@@ -20,20 +20,8 @@ namespace {
 using testing::append;
 using testing::ellipsoid;
 using testing::TempDir;
+using testing::shuffled;
 using testing::tetrahedron;
-
-// A mesh with its vertex order reversed and its triangles rotated: the same surface, listed
-// differently, so the skeletoniser's collapse order is exercised on more than the generator's
-// own numbering.
-TriangleMesh punch_one_hole_free(TriangleMesh mesh) {
-  const int n = static_cast<int>(mesh.vertices.size());
-  std::reverse(mesh.vertices.begin(), mesh.vertices.end());
-  for (auto& t : mesh.triangles) {
-    for (int& v : t) v = n - 1 - v;
-    std::rotate(t.begin(), t.begin() + 1, t.end());
-  }
-  return mesh;
-}
 
 // Every input vertex appears in exactly one node's list.
 void expect_vertex_partition(const SkeletonGraph& graph, int input_vertices) {
@@ -206,7 +194,7 @@ std::string skeleton_bytes(const SkeletonGraph& graph) {
 // process, and on another thread. A CGAL upgrade that changes the internals this relies on
 // fails here.
 TEST(ExtractSkeleton, DeterministicAcrossHeapLayouts) {
-  const TriangleMesh mesh = punch_one_hole_free(ellipsoid(3, 1, 1, 20, 28));
+  const TriangleMesh mesh = ellipsoid(3, 1, 1, 20, 28);
   const std::string first = skeleton_bytes(extract_skeleton(mesh, {}).skeleton);
   // A different allocation history: blocks of many sizes kept alive across the next run.
   std::vector<std::vector<char>> clutter;
@@ -227,6 +215,48 @@ TEST(ExtractSkeleton, DeterministicAcrossHeapLayouts) {
     clutter.emplace_back(std::size_t{12345});
     const std::string again = skeleton_bytes(extract_skeleton(broken.mesh, {}).skeleton);
     EXPECT_EQ(once, again);
+  }
+}
+
+// A file that lists the same surface in another order (another tool's export) gives the same
+// skeleton: extract_skeleton works on the canonical order (canonical_order.h), and node_vertices
+// name the given file's vertices.
+TEST(ExtractSkeleton, TheOrderOfTheFileChangesNothing) {
+  const TriangleMesh body = ellipsoid(3, 1, 1, 16, 22);
+  SkeletonExtractionOptions not_remeshed;
+  not_remeshed.remesh.target_vertices = 0;
+  struct Case {
+    const char* name;
+    TriangleMesh mesh;
+    SkeletonExtractionOptions options;
+  };
+  std::vector<Case> cases = {{"remeshed", body, {}}, {"as given", body, not_remeshed}};
+  for (auto& broken : broken_cases()) {
+    if (broken.name == std::string("two components")) cases.push_back({"wrapped", broken.mesh, {}});
+  }
+  ASSERT_EQ(cases.size(), 3u);
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    std::vector<int> new_index;
+    const TriangleMesh other = shuffled(c.mesh, 11, &new_index);
+    const SkeletonExtractionResult a = extract_skeleton(c.mesh, c.options);
+    const SkeletonExtractionResult b = extract_skeleton(other, c.options);
+    EXPECT_EQ(a.repair.action, b.repair.action);
+    EXPECT_EQ(a.remesh.remeshed, b.remesh.remeshed);
+    ASSERT_EQ(a.skeleton.node_count(), b.skeleton.node_count());
+    ASSERT_GT(a.skeleton.node_count(), 2);
+    EXPECT_EQ(a.skeleton.edges, b.skeleton.edges);
+    for (int i = 0; i < a.skeleton.node_count(); ++i) {
+      EXPECT_EQ(a.skeleton.nodes[i].position, b.skeleton.nodes[i].position) << "node " << i;
+      EXPECT_EQ(a.skeleton.nodes[i].radius, b.skeleton.nodes[i].radius) << "node " << i;
+      std::vector<int> mapped;
+      for (int v : a.skeleton.node_vertices[i]) mapped.push_back(new_index[v]);
+      std::sort(mapped.begin(), mapped.end());
+      EXPECT_EQ(mapped, b.skeleton.node_vertices[i]) << "node " << i;
+    }
+    expect_vertex_partition(b.skeleton, static_cast<int>(other.vertices.size()));
+    EXPECT_EQ(a.display_mesh.vertices, b.display_mesh.vertices);
+    EXPECT_EQ(a.display_mesh.triangles, b.display_mesh.triangles);
   }
 }
 

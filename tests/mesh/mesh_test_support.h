@@ -1,11 +1,14 @@
 #pragma once
 // Helpers for the mesh suites: temp files and small hand-built meshes.
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <random>
 #include <string>
+#include <vector>
 
 #include "evbatch/mesh/triangle_mesh.h"
 
@@ -81,6 +84,28 @@ inline void append(TriangleMesh* into, const TriangleMesh& other) {
   into->vertices.insert(into->vertices.end(), other.vertices.begin(), other.vertices.end());
   for (auto t : other.triangles)
     into->triangles.push_back({t[0] + offset, t[1] + offset, t[2] + offset});
+}
+
+// The same surface listed in another order: vertices permuted, triangles shuffled and each
+// triangle's corners rotated (orientation kept), all drawn from `seed`. new_index[v] (when given)
+// is the new index of input vertex v.
+inline TriangleMesh shuffled(const TriangleMesh& mesh, unsigned seed,
+                             std::vector<int>* new_index = nullptr) {
+  std::mt19937 random(seed);
+  std::vector<int> index(mesh.vertices.size());
+  for (std::size_t v = 0; v < index.size(); ++v) index[v] = static_cast<int>(v);
+  std::shuffle(index.begin(), index.end(), random);
+  TriangleMesh out;
+  out.vertices.resize(mesh.vertices.size());
+  for (std::size_t v = 0; v < index.size(); ++v) out.vertices[index[v]] = mesh.vertices[v];
+  for (const auto& t : mesh.triangles) {
+    std::array<int, 3> u = {index[t[0]], index[t[1]], index[t[2]]};
+    std::rotate(u.begin(), u.begin() + static_cast<int>(random() % 3), u.end());
+    out.triangles.push_back(u);
+  }
+  std::shuffle(out.triangles.begin(), out.triangles.end(), random);
+  if (new_index != nullptr) *new_index = index;
+  return out;
 }
 
 inline std::string to_off(const TriangleMesh& mesh) {

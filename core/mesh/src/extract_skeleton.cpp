@@ -11,6 +11,7 @@
 #include <cmath>
 #include <limits>
 
+#include "evbatch/mesh/canonical_order.h"
 #include "internal/deterministic_mcf.h"
 #include "internal/surface_mesh.h"
 
@@ -50,8 +51,12 @@ std::vector<Triangle> non_degenerate_triangles(const TriangleMesh& mesh,
 
 }  // namespace
 
-SkeletonExtractionResult extract_skeleton(const TriangleMesh& input,
+SkeletonExtractionResult extract_skeleton(const TriangleMesh& input_mesh,
                                           const SkeletonExtractionOptions& options) {
+  // 0. Work on the canonical order of the input, so that the order its file lists vertices and
+  //    triangles in changes nothing; node_vertices go back to the input's numbering (step 4).
+  const CanonicalOrder canonical = canonical_order(input_mesh);
+  const TriangleMesh& input = canonical.mesh;
   SkeletonExtractionResult result;
   result.input_check = check_mesh(input);
 
@@ -146,7 +151,7 @@ SkeletonExtractionResult extract_skeleton(const TriangleMesh& input,
   graph.node_vertices.assign(node_count, {});
   if (input_vertices_kept) {
     for (std::size_t v = 0; v < input.vertices.size(); ++v) {
-      graph.node_vertices[owner[v]].push_back(static_cast<int>(v));
+      graph.node_vertices[owner[v]].push_back(canonical.input_vertex[v]);
     }
   } else {
     std::vector<int> wrap_triangle_index;
@@ -166,9 +171,10 @@ SkeletonExtractionResult extract_skeleton(const TriangleMesh& input,
           nearest_corner = tri[k];
         }
       }
-      graph.node_vertices[owner[nearest_corner]].push_back(static_cast<int>(v));
+      graph.node_vertices[owner[nearest_corner]].push_back(canonical.input_vertex[v]);
     }
   }
+  for (auto& vertices : graph.node_vertices) std::sort(vertices.begin(), vertices.end());
 
   // 5. Radius: distance from each node to the input surface.
   const std::vector<Triangle> input_triangles = non_degenerate_triangles(input, nullptr);

@@ -13,9 +13,9 @@
 namespace evbatch::pipeline {
 
 inline constexpr const char* kExtractWorkerCommand = "__extract-skeleton";
-// Version of the extraction payload and of what makes it: 5 = repair by defect, remeshing,
-// heap-independent MCF, and the display proxy.
-inline constexpr int kExtractionPayloadVersion = 5;
+// Version of the extraction payload and of what makes it: 6 = repair by defect, remeshing,
+// heap-independent MCF on the input's canonical order, and the display proxy.
+inline constexpr int kExtractionPayloadVersion = 6;
 
 // Exit code of a child that could not write because the disk is full (ENOSPC's number).
 inline constexpr int kExitDiskFull = 28;

@@ -1,0 +1,30 @@
+#pragma once
+// The same surface whatever order its file lists vertices and triangles in. Every step of the
+// extraction (repair, remeshing, mean curvature flow) visits vertices and faces in index order, and
+// mean curvature flow turns small differences into different skeletons, so two files of one mesh
+// written by two tools would give two answers. extract_skeleton works on this order instead.
+
+#include <vector>
+
+#include "evbatch/mesh/triangle_mesh.h"
+
+namespace evbatch::mesh {
+
+struct CanonicalOrder {
+  // Vertices sorted by a hash of their position (then by x, y, z; vertices at one position by
+  // the sorted positions of their triangles' other corners); each triangle rotated to start at
+  // its smallest index (orientation kept), then triangles sorted. The hash leads so that the
+  // order, like a random listing, has no direction in space: sorted by a coordinate, every
+  // model's listing would be a sweep along one axis.
+  TriangleMesh mesh;
+  // input_vertex[c]: the input vertex that canonical vertex c is.
+  std::vector<int> input_vertex;
+};
+
+// Any permutation of the input's vertices, of its triangles, and any rotation of a triangle's
+// corners give the same mesh, except between vertices that share their position and their
+// corners' positions too (a doubled sheet), which keep their input order. Throws
+// std::out_of_range for a triangle index outside the vertex list.
+[[nodiscard]] CanonicalOrder canonical_order(const TriangleMesh& input);
+
+}  // namespace evbatch::mesh

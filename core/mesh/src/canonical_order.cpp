@@ -1,0 +1,101 @@
+#include "evbatch/mesh/canonical_order.h"
+
+#include <algorithm>
+#include <array>
+#include <cstdint>
+#include <cstring>
+#include <numeric>
+#include <stdexcept>
+#include <string>
+
+namespace evbatch::mesh {
+namespace {
+
+using Key = std::array<double, 3>;
+
+Key key(const Eigen::Vector3d& p) { return {p.x(), p.y(), p.z()}; }
+
+// splitmix64's finaliser over the coordinates' bits (-0.0 counted as 0.0): equal positions hash
+// alike, and the order it gives has no direction in space.
+std::uint64_t position_hash(const Eigen::Vector3d& p) {
+  std::uint64_t h = 0x9E3779B97F4A7C15ull;
+  for (int k = 0; k < 3; ++k) {
+    const double c = p[k] + 0.0;
+    std::uint64_t bits = 0;
+    std::memcpy(&bits, &c, sizeof bits);
+    h ^= bits;
+    h += 0x9E3779B97F4A7C15ull;
+    h = (h ^ (h >> 30)) * 0xBF58476D1CE4E5B9ull;
+    h = (h ^ (h >> 27)) * 0x94D049BB133111EBull;
+    h ^= h >> 31;
+  }
+  return h;
+}
+
+}  // namespace
+
+CanonicalOrder canonical_order(const TriangleMesh& input) {
+  const std::size_t n = input.vertices.size();
+  for (const auto& t : input.triangles) {
+    for (int v : t) {
+      if (v < 0 || static_cast<std::size_t>(v) >= n) {
+        throw std::out_of_range("canonical_order: triangle index " + std::to_string(v) +
+                                " outside 0.." + std::to_string(n) + "-1");
+      }
+    }
+  }
+  CanonicalOrder result;
+  std::vector<int>& order = result.input_vertex;
+  order.resize(n);
+  std::iota(order.begin(), order.end(), 0);
+  std::vector<std::uint64_t> hash(n);
+  for (std::size_t v = 0; v < n; ++v) hash[v] = position_hash(input.vertices[v]);
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+    if (hash[a] != hash[b]) return hash[a] < hash[b];
+    return key(input.vertices[a]) < key(input.vertices[b]);
+  });
+
+  // Vertices at one position (SMAL_r's meshes have a few: lips and eyelids that touch) are told
+  // apart by the sorted positions of their triangles' other corners, which do not depend on the
+  // numbering either.
+  std::vector<std::vector<Key>> ring;
+  for (std::size_t first = 0; first < n;) {
+    std::size_t last = first + 1;
+    while (last < n && key(input.vertices[order[last]]) == key(input.vertices[order[first]])) {
+      ++last;
+    }
+    if (last - first > 1) {
+      if (ring.empty()) {
+        ring.resize(n);
+        for (const auto& t : input.triangles) {
+          for (int k = 0; k < 3; ++k) {
+            ring[t[k]].push_back(key(input.vertices[t[(k + 1) % 3]]));
+            ring[t[k]].push_back(key(input.vertices[t[(k + 2) % 3]]));
+          }
+        }
+        for (auto& r : ring) std::sort(r.begin(), r.end());
+      }
+      std::stable_sort(order.begin() + static_cast<std::ptrdiff_t>(first),
+                       order.begin() + static_cast<std::ptrdiff_t>(last),
+                       [&](int a, int b) { return ring[a] < ring[b]; });
+    }
+    first = last;
+  }
+
+  std::vector<int> canonical_index(n);
+  result.mesh.vertices.reserve(n);
+  for (std::size_t c = 0; c < n; ++c) {
+    canonical_index[order[c]] = static_cast<int>(c);
+    result.mesh.vertices.push_back(input.vertices[order[c]]);
+  }
+  result.mesh.triangles.reserve(input.triangles.size());
+  for (const auto& t : input.triangles) {
+    std::array<int, 3> c = {canonical_index[t[0]], canonical_index[t[1]], canonical_index[t[2]]};
+    std::rotate(c.begin(), std::min_element(c.begin(), c.end()), c.end());
+    result.mesh.triangles.push_back(c);
+  }
+  std::sort(result.mesh.triangles.begin(), result.mesh.triangles.end());
+  return result;
+}
+
+}  // namespace evbatch::mesh
