@@ -215,7 +215,7 @@ PreparedModel prepare_model(const ModelSpec& spec, const ModelStageContext& cont
   std::string cache_problems;
   for (int run = 0; run < runs; ++run) {
     mesh::SkeletonExtractionOptions options = extraction;
-    options.remesh.refine_factor += run;
+    options.listing += run;
     PreparedModel member;
     member.spec = spec;
     std::optional<SkeletonGraph> raw =

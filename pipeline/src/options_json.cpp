@@ -101,6 +101,7 @@ void describe(V& v, mesh::DecimateOptions& o) {
 }
 template <class V>
 void describe(V& v, mesh::SkeletonExtractionOptions& o) {
+  v("listing", o.listing);
   v.object("repair", o.repair);
   v.object("remesh", o.remesh);
   v.object("mcf", o.mcf);
@@ -419,6 +420,9 @@ void SkeletonStageOptions::validate() const {
       throw std::invalid_argument(std::string(name) + " must be a positive number");
     }
   };
+  if (extraction.listing < 0 || extraction.listing > 1000000) {
+    throw std::invalid_argument("listing must be 0..1000000");
+  }
   if (consensus_runs < 1 || consensus_runs > 9) {
     throw std::invalid_argument("consensus_runs must be 1..9");
   }

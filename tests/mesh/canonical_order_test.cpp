@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <numeric>
 #include <random>
+#include <stdexcept>
 #include <vector>
 
 #include "mesh_test_support.h"
@@ -77,6 +78,32 @@ TEST(CanonicalOrder, TrianglesKeepTheirOrientationAndStartAtTheirSmallestIndex) 
   std::sort(expected.begin(), expected.end());
   EXPECT_EQ(result.mesh.triangles, expected);
   for (const auto& t : result.mesh.triangles) EXPECT_TRUE(t[0] < t[1] && t[0] < t[2]);
+}
+
+// Another listing of the canonical order is the same surface: its canonical order is the
+// canonical order again, its vertices still name the input's, and each listing number gives
+// its own order, the same every time.
+TEST(CanonicalOrder, RelistingsAreTheSameSurfaceInTheirOwnOrder) {
+  const TriangleMesh mesh = ellipsoid(3, 1, 1, 10, 14);
+  const CanonicalOrder canonical = canonical_order(mesh);
+  const CanonicalOrder one = relisted(canonical, 1);
+  const CanonicalOrder two = relisted(canonical, 2);
+  EXPECT_NE(one.mesh.vertices, canonical.mesh.vertices);
+  EXPECT_NE(one.mesh.vertices, two.mesh.vertices);
+  EXPECT_NE(one.mesh.triangles, two.mesh.triangles);
+  const CanonicalOrder again = relisted(canonical, 1);
+  EXPECT_EQ(again.mesh.vertices, one.mesh.vertices);
+  EXPECT_EQ(again.mesh.triangles, one.mesh.triangles);
+  EXPECT_EQ(again.input_vertex, one.input_vertex);
+  for (const CanonicalOrder* listing : {&one, &two}) {
+    for (std::size_t c = 0; c < listing->input_vertex.size(); ++c) {
+      EXPECT_EQ(mesh.vertices[listing->input_vertex[c]], listing->mesh.vertices[c]);
+    }
+    const CanonicalOrder back = canonical_order(listing->mesh);
+    EXPECT_EQ(back.mesh.vertices, canonical.mesh.vertices);
+    EXPECT_EQ(back.mesh.triangles, canonical.mesh.triangles);
+  }
+  EXPECT_THROW((void)relisted(canonical, 0), std::invalid_argument);
 }
 
 TEST(CanonicalOrder, AnOutOfRangeIndexThrows) {

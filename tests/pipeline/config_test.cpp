@@ -263,6 +263,7 @@ TEST_F(ConfigTest, EveryStagesOptionsAreValidatedAtLoad) {
                 "/skeleton/features/mds/max_iterations", "must be >= 0"},
            Case{R"("eval": {"tau": -0.5})", "/eval/tau", "finite and > 0"},
            Case{R"("skeleton": {"consensus_runs": 0})", "/skeleton/consensus_runs", "consensus_runs must be 1..9"},
+           Case{R"("skeleton": {"listing": -1})", "/skeleton/listing", "listing must be 0..1000000"},
            Case{R"("skeleton": {"consensus_radius": 0})", "/skeleton/consensus_radius",
                 "consensus_radius must be a positive number"},
            Case{R"("skeleton": {"remesh": {"thickness_range": 0.5}})", "/skeleton/remesh",

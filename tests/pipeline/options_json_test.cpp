@@ -81,13 +81,16 @@ TEST(OptionsJson, ExtractionOptionsMatchTheStageOptionsSubset) {
   SkeletonStageOptions stage;
   stage.extraction.mcf.max_iterations = 77;
   stage.extraction.repair.always_wrap = !stage.extraction.repair.always_wrap;
+  stage.extraction.listing = 3;
   const json extraction = options_to_json(stage.extraction);
   const json whole = options_to_json(stage);
   EXPECT_EQ(extraction.at("mcf"), whole.at("mcf"));
   EXPECT_EQ(extraction.at("repair"), whole.at("repair"));
   EXPECT_EQ(extraction.at("remesh"), whole.at("remesh"));
   EXPECT_EQ(extraction.at("display"), whole.at("display"));
-  EXPECT_EQ(extraction.size(), 4u);  // only what the cached extraction depends on
+  EXPECT_EQ(extraction.at("listing"), whole.at("listing"));
+  EXPECT_EQ(extraction.at("listing"), 3);
+  EXPECT_EQ(extraction.size(), 5u);  // only what the cached extraction depends on
 }
 
 TEST(OptionsJson, DefaultsAppearInTheJson) {

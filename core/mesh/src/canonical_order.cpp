@@ -17,6 +17,13 @@ Key key(const Eigen::Vector3d& p) { return {p.x(), p.y(), p.z()}; }
 
 // splitmix64's finaliser over the coordinates' bits (-0.0 counted as 0.0): equal positions hash
 // alike, and the order it gives has no direction in space.
+std::uint64_t splitmix64(std::uint64_t& state) {
+  std::uint64_t z = (state += 0x9E3779B97F4A7C15ull);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+
 std::uint64_t position_hash(const Eigen::Vector3d& p) {
   std::uint64_t h = 0x9E3779B97F4A7C15ull;
   for (int k = 0; k < 3; ++k) {
@@ -95,6 +102,34 @@ CanonicalOrder canonical_order(const TriangleMesh& input) {
     result.mesh.triangles.push_back(c);
   }
   std::sort(result.mesh.triangles.begin(), result.mesh.triangles.end());
+  return result;
+}
+
+CanonicalOrder relisted(const CanonicalOrder& order, int listing) {
+  if (listing < 1) throw std::invalid_argument("relisted: listing must be >= 1");
+  std::uint64_t state = static_cast<std::uint64_t>(listing);
+  auto below = [&state](std::size_t n) {  // uniform enough for a shuffle; n >= 1
+    return static_cast<std::size_t>(splitmix64(state) % n);
+  };
+  const std::size_t n = order.mesh.vertices.size();
+  std::vector<int> position(n);  // position[c]: where canonical vertex c goes
+  std::iota(position.begin(), position.end(), 0);
+  for (std::size_t i = n; i > 1; --i) std::swap(position[i - 1], position[below(i)]);
+  CanonicalOrder result;
+  result.mesh.vertices.resize(n);
+  result.input_vertex.resize(n);
+  for (std::size_t c = 0; c < n; ++c) {
+    result.mesh.vertices[position[c]] = order.mesh.vertices[c];
+    result.input_vertex[position[c]] = order.input_vertex[c];
+  }
+  result.mesh.triangles.reserve(order.mesh.triangles.size());
+  for (const auto& t : order.mesh.triangles) {
+    std::array<int, 3> u = {position[t[0]], position[t[1]], position[t[2]]};
+    std::rotate(u.begin(), u.begin() + static_cast<std::ptrdiff_t>(below(3)), u.end());
+    result.mesh.triangles.push_back(u);
+  }
+  auto& triangles = result.mesh.triangles;
+  for (std::size_t i = triangles.size(); i > 1; --i) std::swap(triangles[i - 1], triangles[below(i)]);
   return result;
 }
 

@@ -10,6 +10,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 
 #include "evbatch/mesh/canonical_order.h"
 #include "internal/deterministic_mcf.h"
@@ -53,9 +54,13 @@ std::vector<Triangle> non_degenerate_triangles(const TriangleMesh& mesh,
 
 SkeletonExtractionResult extract_skeleton(const TriangleMesh& input_mesh,
                                           const SkeletonExtractionOptions& options) {
-  // 0. Work on the canonical order of the input, so that the order its file lists vertices and
-  //    triangles in changes nothing; node_vertices go back to the input's numbering (step 4).
-  const CanonicalOrder canonical = canonical_order(input_mesh);
+  // 0. Work on the canonical order of the input (or the listing options.listing names), so that
+  //    the order its file lists vertices and triangles in changes nothing; node_vertices go back
+  //    to the input's numbering (step 4).
+  if (options.listing < 0) throw std::invalid_argument("extract_skeleton: listing must be >= 0");
+  const CanonicalOrder canonical = options.listing == 0
+                                       ? canonical_order(input_mesh)
+                                       : relisted(canonical_order(input_mesh), options.listing);
   const TriangleMesh& input = canonical.mesh;
   SkeletonExtractionResult result;
   result.input_check = check_mesh(input);

@@ -32,10 +32,11 @@ struct SkeletonStageOptions {
   mesh::SkeletonExtractionOptions extraction;  // repair + mean curvature flow (cached stage)
   SimplifySkeletonOptions simplify;
   FeatureGraphOptions features;                // descriptors + MDS
-  // Extractions per model (1 = one MCF run). With n > 1, run k in 0..n-1 remeshes at
-  // remesh.refine_factor + k (another sampling of the same surface; run 0 is the single run),
-  // each is cached and simplified, and the model keeps the consensus: the simplified skeleton
-  // whose feature nodes agree best with the other runs' (core/consensus_skeleton.h). 1..9.
+  // Extractions per model (1 = one MCF run). With n > 1, run k in 0..n-1 extracts from listing
+  // `listing` + k of the same surface (mesh::relisted: another draw of the flow's chaos; run 0 is
+  // the single run), each is cached and simplified, and the model keeps the consensus: the
+  // simplified skeleton whose feature nodes agree best with the other runs'
+  // (core/consensus_skeleton.h). 1..9.
   int consensus_runs = 1;
   // Consensus: feature nodes of two runs correspond within this share of the bounding-box
   // diagonal (dimensionless, the scoring radius tau's scale).

@@ -27,4 +27,11 @@ struct CanonicalOrder {
 // std::out_of_range for a triangle index outside the vertex list.
 [[nodiscard]] CanonicalOrder canonical_order(const TriangleMesh& input);
 
+// The same surface in its `listing`-th order (listing >= 1): `order`'s vertices and triangles
+// permuted, and each triangle's corners rotated (orientation kept), by splitmix64 seeded with
+// `listing` (integer arithmetic only: the same listing on any build). input_vertex still names
+// the input's vertices. Mean curvature flow on another listing is another draw of its chaos on
+// the same surface. Throws std::invalid_argument for listing < 1.
+[[nodiscard]] CanonicalOrder relisted(const CanonicalOrder& order, int listing);
+
 }  // namespace evbatch::mesh

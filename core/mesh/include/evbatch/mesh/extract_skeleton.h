@@ -35,6 +35,10 @@ struct McfSkeletonOptions {
 };
 
 struct SkeletonExtractionOptions {
+  // Which listing of the surface the extraction works on: 0 = its canonical order
+  // (canonical_order.h), k >= 1 = relisted(canonical, k). Every listing is the same surface and
+  // another draw of mean curvature flow's chaos; consensus runs use listings k .. k + n - 1.
+  int listing = 0;
   RepairOptions repair;
   RemeshOptions remesh;
   McfSkeletonOptions mcf;
