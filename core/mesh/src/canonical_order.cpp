@@ -15,8 +15,7 @@ using Key = std::array<double, 3>;
 
 Key key(const Eigen::Vector3d& p) { return {p.x(), p.y(), p.z()}; }
 
-// splitmix64's finaliser over the coordinates' bits (-0.0 counted as 0.0): equal positions hash
-// alike, and the order it gives has no direction in space.
+// splitmix64 (Steele, Lea and Flood 2014): advances `state` and returns its next output.
 std::uint64_t splitmix64(std::uint64_t& state) {
   std::uint64_t z = (state += 0x9E3779B97F4A7C15ull);
   z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
@@ -24,17 +23,16 @@ std::uint64_t splitmix64(std::uint64_t& state) {
   return z ^ (z >> 31);
 }
 
+// A hash of the coordinates' bits (-0.0 counted as 0.0): equal positions hash alike, and the
+// order it gives has no direction in space.
 std::uint64_t position_hash(const Eigen::Vector3d& p) {
   std::uint64_t h = 0x9E3779B97F4A7C15ull;
   for (int k = 0; k < 3; ++k) {
     const double c = p[k] + 0.0;
     std::uint64_t bits = 0;
     std::memcpy(&bits, &c, sizeof bits);
-    h ^= bits;
-    h += 0x9E3779B97F4A7C15ull;
-    h = (h ^ (h >> 30)) * 0xBF58476D1CE4E5B9ull;
-    h = (h ^ (h >> 27)) * 0x94D049BB133111EBull;
-    h ^= h >> 31;
+    std::uint64_t state = h ^ bits;
+    h = splitmix64(state);
   }
   return h;
 }
