@@ -8,9 +8,13 @@
 #include <signal.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <functional>
+#include <numeric>
+#include <random>
 #include <set>
+#include <sstream>
 #include <thread>
 
 #include "e2e_support.h"
@@ -288,6 +292,89 @@ json cow_and_triceratops(const fs::path& meshes) {
       {model_entry("cow", meshes / "cow.off", zoo_landmarks("cow"), "quadruped"),
        model_entry("triceratops", meshes / "triceratops.off", zoo_landmarks("triceratops"),
                    "quadruped")});
+}
+
+// Writes `mesh` (an OFF file: "OFF", counts, vertices, triangles) to `out` with its vertices
+// permuted, its triangles shuffled and each triangle's corners rotated, all drawn from `seed`,
+// and `landmarks` to `landmarks_out` with their vertex indices renumbered to match. The same
+// surface in another file's order.
+void write_relisted(const fs::path& mesh, const fs::path& landmarks, unsigned seed,
+                    const fs::path& out, const fs::path& landmarks_out) {
+  std::istringstream in(read_bytes(mesh));
+  std::string header;
+  std::size_t vertices = 0, faces = 0, edges = 0;
+  in >> header >> vertices >> faces >> edges;
+  ASSERT_EQ(header, "OFF") << mesh;
+  std::vector<std::string> points(vertices);
+  for (auto& p : points) {
+    std::string x, y, z;
+    in >> x >> y >> z;
+    p = x + " " + y + " " + z;
+  }
+  std::vector<std::array<int, 3>> triangles(faces);
+  for (auto& t : triangles) {
+    int corners = 0;
+    in >> corners >> t[0] >> t[1] >> t[2];
+    ASSERT_EQ(corners, 3) << mesh;
+  }
+  ASSERT_TRUE(in) << mesh;
+  std::mt19937 random(seed);
+  std::vector<int> index(vertices);
+  std::iota(index.begin(), index.end(), 0);
+  std::shuffle(index.begin(), index.end(), random);  // index[v]: v's number in the new file
+  std::vector<std::string> listed(vertices);
+  for (std::size_t v = 0; v < vertices; ++v) listed[index[v]] = points[v];
+  for (auto& t : triangles) {
+    for (int& v : t) v = index[v];
+    std::rotate(t.begin(), t.begin() + static_cast<int>(random() % 3), t.end());
+  }
+  std::shuffle(triangles.begin(), triangles.end(), random);
+  std::ostringstream off;
+  off << "OFF\n" << vertices << " " << faces << " 0\n";
+  for (const auto& p : listed) off << p << "\n";
+  for (const auto& t : triangles) off << "3 " << t[0] << " " << t[1] << " " << t[2] << "\n";
+  write_bytes(out, off.str());
+  json marks = read_json(landmarks);
+  for (json& mark : marks.at("landmarks")) {
+    if (mark.contains("vertex")) mark["vertex"] = index.at(mark.at("vertex").get<std::size_t>());
+  }
+  marks["mesh"] = out.filename().string();
+  write_bytes(landmarks_out, marks.dump(2) + "\n");
+}
+
+// The same meshes written in another order (another tool's export) give the same answers: the
+// extraction works on each mesh's canonical order, and vertex landmarks follow the file.
+TEST(E2eRun, TheSameMeshesInAnotherFileOrderGiveTheSameAnswers) {
+  REQUIRE_ZOO(meshes);
+  TempDir dir("relisted");
+  const json models = cow_and_triceratops(meshes);
+  json relisted = json::array();
+  for (const std::string id : {"cow", "triceratops"}) {
+    const fs::path mesh = dir / (id + "_relisted.off");
+    const fs::path marks = dir / (id + "_relisted.landmarks.json");
+    write_relisted(meshes / (id + ".off"), zoo_landmarks(id), 7, mesh, marks);
+    relisted.push_back(model_entry(id, mesh, marks, "quadruped"));
+  }
+  const fs::path as_given = write_run_config(dir.path(), models, "given");
+  const fs::path other = dir / "relisted.json";
+  json config = read_json(as_given);
+  config["models"] = relisted;
+  write_bytes(other, config.dump(2) + "\n");
+
+  const json a = run_ok(run_args(as_given, dir / "a", dir / "cache", 2), dir / "logs", dir / "a");
+  const json b = run_ok(run_args(other, dir / "b", dir / "cache", 2), dir / "logs", dir / "b");
+  ASSERT_FALSE(a.empty());
+  ASSERT_FALSE(b.empty());
+  EXPECT_EQ(b.at("extractions").get<int>(), 2);  // other files: extracted afresh, not from the cache
+  EXPECT_EQ(read_bytes(dir / "a" / "collection.json"), read_bytes(dir / "b" / "collection.json"));
+  for (const std::string id : {"cow", "triceratops"}) {
+    const json sa = read_json(dir / "a" / "skeletons" / (id + ".json"));
+    const json sb = read_json(dir / "b" / "skeletons" / (id + ".json"));
+    EXPECT_EQ(sa.at("labels"), sb.at("labels")) << id;
+    EXPECT_EQ(sa.at("features"), sb.at("features")) << id;
+    EXPECT_EQ(sa.at("skeleton").at("nodes"), sb.at("skeleton").at("nodes")) << id;
+    EXPECT_EQ(sa.at("skeleton").at("edges"), sb.at("skeleton").at("edges")) << id;
+  }
 }
 
 // Skeletons do not depend on the executable (MCF's order is heap-independent), so the cache key
