@@ -7,6 +7,8 @@
 #include <numeric>
 #include <stdexcept>
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace evbatch::mesh {
 namespace {
@@ -62,29 +64,38 @@ CanonicalOrder canonical_order(const TriangleMesh& input) {
 
   // Vertices at one position (SMAL_r's meshes have a few: lips and eyelids that touch) are told
   // apart by the sorted positions of their triangles' other corners, which do not depend on the
-  // numbering either.
-  std::vector<std::vector<Key>> ring;
+  // numbering either. Only those vertices get the list.
+  std::vector<std::pair<std::size_t, std::size_t>> groups;  // [first, last) in `order`
   for (std::size_t first = 0; first < n;) {
     std::size_t last = first + 1;
     while (last < n && key(input.vertices[order[last]]) == key(input.vertices[order[first]])) {
       ++last;
     }
-    if (last - first > 1) {
-      if (ring.empty()) {
-        ring.resize(n);
-        for (const auto& t : input.triangles) {
-          for (int k = 0; k < 3; ++k) {
-            ring[t[k]].push_back(key(input.vertices[t[(k + 1) % 3]]));
-            ring[t[k]].push_back(key(input.vertices[t[(k + 2) % 3]]));
-          }
-        }
-        for (auto& r : ring) std::sort(r.begin(), r.end());
+    if (last - first > 1) groups.emplace_back(first, last);
+    first = last;
+  }
+  if (!groups.empty()) {
+    std::vector<int> slot(n, -1);  // vertex -> its index in `ring`, or -1
+    std::vector<std::vector<Key>> ring;
+    for (const auto& [first, last] : groups) {
+      for (std::size_t i = first; i < last; ++i) {
+        slot[order[i]] = static_cast<int>(ring.size());
+        ring.emplace_back();
       }
+    }
+    for (const auto& t : input.triangles) {
+      for (int k = 0; k < 3; ++k) {
+        if (slot[t[k]] < 0) continue;
+        ring[slot[t[k]]].push_back(key(input.vertices[t[(k + 1) % 3]]));
+        ring[slot[t[k]]].push_back(key(input.vertices[t[(k + 2) % 3]]));
+      }
+    }
+    for (auto& r : ring) std::sort(r.begin(), r.end());
+    for (const auto& [first, last] : groups) {
       std::stable_sort(order.begin() + static_cast<std::ptrdiff_t>(first),
                        order.begin() + static_cast<std::ptrdiff_t>(last),
-                       [&](int a, int b) { return ring[a] < ring[b]; });
+                       [&](int a, int b) { return ring[slot[a]] < ring[slot[b]]; });
     }
-    first = last;
   }
 
   std::vector<int> canonical_index(n);
