@@ -109,7 +109,7 @@ TEST(CanonicalOrder, RelistingsAreTheSameSurfaceInTheirOwnOrder) {
 TEST(CanonicalOrder, AnOutOfRangeIndexThrows) {
   TriangleMesh mesh = ellipsoid(1, 1, 1, 4, 6);
   mesh.triangles[0][1] = static_cast<int>(mesh.vertices.size());
-  EXPECT_THROW((void)canonical_order(mesh), std::out_of_range);
+  EXPECT_THROW((void)canonical_order(mesh), MeshError);
 }
 
 }  // namespace

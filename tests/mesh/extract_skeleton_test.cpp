@@ -260,6 +260,13 @@ TEST(ExtractSkeleton, TheOrderOfTheFileChangesNothing) {
   }
 }
 
+// A bad index is a MeshError whichever step meets it first (the canonical order does now).
+TEST(ExtractSkeleton, AnOutOfRangeIndexIsAMeshError) {
+  TriangleMesh mesh = tetrahedron();
+  mesh.triangles.push_back({0, 1, 42});
+  EXPECT_THROW((void)extract_skeleton(mesh, {}), MeshError);
+}
+
 TEST(ExtractSkeleton, RealSmalMesh) {
   const std::string dir = std::string(EVBATCH_SHARED_DIR) + "/datasets/smal_r/meshes";
   if (!std::filesystem::exists(dir + "/dog2.off")) GTEST_SKIP() << "SMAL data absent: " << dir;

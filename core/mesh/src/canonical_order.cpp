@@ -46,8 +46,8 @@ CanonicalOrder canonical_order(const TriangleMesh& input) {
   for (const auto& t : input.triangles) {
     for (int v : t) {
       if (v < 0 || static_cast<std::size_t>(v) >= n) {
-        throw std::out_of_range("canonical_order: triangle index " + std::to_string(v) +
-                                " outside 0.." + std::to_string(n) + "-1");
+        throw MeshError("<mesh>", "canonical_order: triangle vertex index " + std::to_string(v) +
+                                      " out of range (" + std::to_string(n) + " vertices)");
       }
     }
   }

@@ -23,8 +23,8 @@ struct CanonicalOrder {
 
 // Any permutation of the input's vertices, of its triangles, and any rotation of a triangle's
 // corners give the same mesh, except between vertices that share their position and their
-// corners' positions too (a doubled sheet), which keep their input order. Throws
-// std::out_of_range for a triangle index outside the vertex list.
+// corners' positions too (a doubled sheet), which keep their input order. Throws MeshError for
+// a triangle index outside the vertex list (as repair_mesh would, which runs after it).
 [[nodiscard]] CanonicalOrder canonical_order(const TriangleMesh& input);
 
 // The same surface in its `listing`-th order (listing >= 1): `order`'s vertices and triangles
