@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Reruns the default zoo and (when ../shared is present) the SMAL_r and human sets, and writes
 # their tables into docs/results_<set>.md (quoted in the README). With --robustness, also runs
-# scripts/robustness on SMAL_r (about 15 minutes on 2 cores) and copies its table into
+# scripts/robustness on SMAL_r with 5 redraws of the clean set (about 15 minutes on 2 cores) and copies its table into
 # docs/results_robustness.md.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -51,11 +51,11 @@ fi
 if [[ ${1:-} == --robustness ]]; then
   if [[ -d $root/../shared/datasets/smal_r ]]; then
     "$root/scripts/robustness" --config "$root/configs/smal_r.json" --out "$root/out/robustness" \
-      --evbatch "$evbatch"
+      --draws 5 --evbatch "$evbatch"
     {
       echo "# Results: robustness (SMAL_r variants)"
       echo
-      echo "Produced by \`scripts/robustness --config configs/smal_r.json --out out/robustness\`"
+      echo "Produced by \`scripts/robustness --config configs/smal_r.json --out out/robustness --draws 5\`"
       echo "(variants: [robustness.md](robustness.md); goal: every variant within 0.03 precision and"
       echo "recall of the clean set and within 0.2 labelled features per model)."
       echo

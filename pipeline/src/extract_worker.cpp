@@ -72,6 +72,7 @@ json extraction_payload(const std::string& mesh_path, const mesh::SkeletonExtrac
             {"holes_filled", r.repair.holes_filled},
             {"pieces_dropped", r.repair.pieces_dropped},
             {"parts_united", r.repair.parts_united},
+            {"self_intersection_faces_removed", r.repair.self_intersection_faces_removed},
             {"largest_hole_boundary", r.repair.largest_hole_boundary},
             {"alpha", r.repair.alpha},
             {"alpha_rule", r.repair.alpha_rule},

@@ -528,6 +528,48 @@ class RobustnessDriver(unittest.TestCase):
         with open(os.path.join(self.dir, "plain", "robustness.json")) as f:
             self.assertNotIn("halves", json.load(f))
 
+    def test_draws_rerun_the_clean_set_at_the_next_listings(self):
+        out = os.path.join(self.dir, "r")
+        options = {"skeleton": {"listing": 4}}
+        result = self.run_driver(out, "--draws", "2", "--set", json.dumps(options))
+        self.assertEqual(result.returncode, 0, result.stderr)
+        for listing in (5, 6):
+            with open(os.path.join(out, "draws", f"listing-{listing}", "config.json")) as f:
+                config = json.load(f)
+            self.assertEqual(config["skeleton"], {"listing": listing})
+            self.assertEqual(config["name"], f"ball-set-listing-{listing}")
+            self.assertEqual(config["models"][0]["mesh"], os.path.join(self.dir, "set", "a.off"))
+            self.assertTrue(os.path.isfile(
+                os.path.join(out, "draws", f"listing-{listing}", "out", "summary.json")))
+        with open(os.path.join(out, "robustness.json")) as f:
+            report = json.load(f)
+        draws = report["draws"]
+        self.assertEqual(draws["listings"], [5, 6])
+        self.assertEqual(list(draws["runs"]), ["5", "6"])
+        for row in draws["runs"].values():
+            # The stand-in's figures depend on the config's name: the clean run's are 0.9 / 0.85.
+            self.assertAlmostEqual(row["d_precision"], row["precision"] - 0.9, places=8)
+            self.assertEqual(row["pass"], abs(row["d_precision"]) <= 0.03
+                             and abs(row["d_recall"]) <= 0.03
+                             and abs(row["d_labelled_per_model"]) <= 0.2)
+        for key in ("precision", "recall", "labelled_per_model"):
+            self.assertEqual(draws["max_abs_d"][key],
+                             max(abs(r[f"d_{key}"]) for r in draws["runs"].values()), key)
+        self.assertNotEqual(draws["max_abs_d"]["precision"], 0)
+        with open(os.path.join(out, "robustness.md")) as f:
+            table = f.read()
+        self.assertIn("| listing | precision | recall |", table)
+        self.assertIn("| 5 | ", table)
+        self.assertIn(f"Largest |d| of a redraw: dP {draws['max_abs_d']['precision']:.3f}", table)
+        # Without --draws there is no "draws" entry; out-of-range counts are refused.
+        result = self.run_driver(os.path.join(self.dir, "plain"))
+        with open(os.path.join(self.dir, "plain", "robustness.json")) as f:
+            self.assertNotIn("draws", json.load(f))
+        for bad in ("-1", "10"):
+            result = self.run_driver(os.path.join(self.dir, "bad"), "--draws", bad)
+            self.assertEqual(result.returncode, 2)
+            self.assertIn("--draws", result.stderr)
+
     def test_missing_coverage_fails_clearly(self):
         result = self.run_driver(os.path.join(self.dir, "r"), env={"FAKE_NO_COVERAGE": "1"})
         self.assertEqual(result.returncode, 1)

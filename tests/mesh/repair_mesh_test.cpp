@@ -163,6 +163,7 @@ TEST(RepairMesh, OverlappingPartsAreUnitedOnTheirOwnSurfaces) {
   EXPECT_EQ(repaired.parts_united, 2);
   EXPECT_EQ(repaired.holes, 0);
   EXPECT_EQ(repaired.pieces_dropped, 0);
+  EXPECT_EQ(repaired.self_intersection_faces_removed, 0);  // united at the first try
   // Every vertex lies on one of the parts and inside neither: the union's surface. The
   // polyhedral parts lie within a few percent of their implicit surfaces.
   const Eigen::Vector3d body_centre(0, 0, 0), body_axes(3, 1, 1);
@@ -189,6 +190,39 @@ TEST(RepairMesh, PartsWithEdgesInOnePlaneAreUnitedWithoutSlivers) {
   const RepairResult repaired = expect_united(mesh, 2);
   EXPECT_EQ(repaired.parts_united, 2);
   EXPECT_EQ(check_mesh(repaired.mesh).degenerate_triangles, 0);
+}
+
+TEST(RepairMesh, SelfIntersectionsWhereThePartsMeetAreRemovedBeforeTheUnion) {
+  // A fold in the head's surface where it passes through the body's: two neighbouring vertices
+  // on that seam swap places, so the triangles around them cross each other. The union refuses a
+  // self-intersection where the parts meet; the fold is cut out and refilled, and the parts unite.
+  const Eigen::Vector3d body_axes(3, 1, 1), head_centre(3.2, 0.11, 0.07), head_axes(0.8, 0.8, 0.8);
+  TriangleMesh mesh = ellipsoid(3, 1, 1, 16, 24);
+  TriangleMesh head = translated(ellipsoid(0.8, 0.8, 0.8, 12, 16), 3.2, 0.11, 0.07);
+  int v = 0;  // the head's vertex closest to the body's surface
+  for (int k = 1; k < static_cast<int>(head.vertices.size()); ++k) {
+    if (std::abs(ellipsoid_level(head.vertices[k], {0, 0, 0}, body_axes) - 1.0) <
+        std::abs(ellipsoid_level(head.vertices[v], {0, 0, 0}, body_axes) - 1.0)) {
+      v = k;
+    }
+  }
+  const auto& first = *std::find_if(head.triangles.begin(), head.triangles.end(),
+                                    [v](const std::array<int, 3>& t) {
+                                      return t[0] == v || t[1] == v || t[2] == v;
+                                    });
+  const int w = first[0] == v ? first[1] : first[0];
+  std::swap(head.vertices[v], head.vertices[w]);
+  append(&mesh, head);
+  const RepairResult repaired = expect_united(mesh, 2);
+  EXPECT_EQ(repaired.parts_united, 2);
+  EXPECT_GT(repaired.self_intersection_faces_removed, 0);
+  // Every vertex lies inside neither part, about on one of them: the union's surface.
+  for (const Eigen::Vector3d& p : repaired.mesh.vertices) {
+    const double body = ellipsoid_level(p, {0, 0, 0}, body_axes);
+    const double head_level = ellipsoid_level(p, head_centre, head_axes);
+    EXPECT_GT(std::max(body, head_level), 0.9) << p.transpose();
+    EXPECT_LT(std::min(body, head_level), 1.1) << p.transpose();
+  }
 }
 
 TEST(RepairMesh, APartWithASmallHoleIsFilledBeforeTheUnion) {

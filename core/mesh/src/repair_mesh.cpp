@@ -1,5 +1,8 @@
 #include "evbatch/mesh/repair_mesh.h"
 
+#include <CGAL/AABB_face_graph_triangle_primitive.h>
+#include <CGAL/AABB_traits.h>
+#include <CGAL/AABB_tree.h>
 #include <CGAL/Exact_predicates_exact_constructions_kernel.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Polygon_mesh_processing/border.h>
@@ -11,6 +14,8 @@
 #include <CGAL/Polygon_mesh_processing/polygon_soup_to_polygon_mesh.h>
 #include <CGAL/Polygon_mesh_processing/repair_degeneracies.h>
 #include <CGAL/Polygon_mesh_processing/repair_polygon_soup.h>
+#include <CGAL/Polygon_mesh_processing/repair_self_intersections.h>
+#include <CGAL/Polygon_mesh_processing/self_intersections.h>
 #include <CGAL/Polygon_mesh_processing/triangulate_hole.h>
 #include <CGAL/Surface_mesh.h>
 #include <CGAL/alpha_wrap_3.h>
@@ -21,6 +26,7 @@
 #include <map>
 #include <numeric>
 #include <optional>
+#include <set>
 #include <stdexcept>
 
 #include "internal/surface_mesh.h"
@@ -256,11 +262,97 @@ void remove_slivers(Mesh* mesh, double diagonal) {
                                                           kNeedleRatio, 1e-3 * diagonal);
 }
 
+constexpr const char* kSelfIntersectionWhereTheyMeet = "the parts intersect themselves where they meet";
+
+// The corefinement union of the closed parts (`closed`: area and index, largest first) on exact
+// constructions; "" on success, else why not.
+std::string union_of_parts(const std::vector<Mesh>& parts,
+                           const std::vector<std::pair<double, std::size_t>>& closed,
+                           ExactMesh* united) {
+  ExactMesh exact_union = to_exact(parts[closed.front().second]);
+  for (std::size_t k = 1; k < closed.size(); ++k) {
+    ExactMesh part = to_exact(parts[closed[k].second]);
+    ExactMesh out;
+    try {
+      if (!PMP::corefine_and_compute_union(exact_union, part, out,
+                                           CGAL::parameters::throw_on_self_intersection(true))) {
+        return "the union of the parts is not a manifold";
+      }
+    } catch (const PMP::Corefinement::Self_intersection_exception&) {
+      return kSelfIntersectionWhereTheyMeet;
+    }
+    exact_union = std::move(out);
+  }
+  *united = std::move(exact_union);
+  return "";
+}
+
+// The box around face f and the faces that share a vertex with it: where the corefinement looks
+// for self-intersections when f meets another part.
+CGAL::Bbox_3 one_ring_box(const Mesh& mesh, Mesh::Face_index f) {
+  CGAL::Bbox_3 box;
+  for (Mesh::Vertex_index v : CGAL::vertices_around_face(mesh.halfedge(f), mesh)) {
+    for (Mesh::Face_index g : CGAL::faces_around_target(mesh.halfedge(v), mesh)) {
+      if (g == Mesh::null_face()) continue;
+      for (Mesh::Vertex_index w : CGAL::vertices_around_face(mesh.halfedge(g), mesh)) {
+        box += mesh.point(w).bbox();
+      }
+    }
+  }
+  return box;
+}
+
+// Removes, on each closed part, the self-intersecting face pairs of which a face's one-ring box
+// meets another closed part's triangles, by CGAL's remove_self_intersections (the faces cut out,
+// the hole refilled and smoothed; the genus may change). Self-intersections away from the other
+// parts (a closed mouth, a folded ear) are left as they are: the union tolerates them. Returns
+// the number of faces treated, or -1 when a part does not stay closed.
+int remove_self_intersections_where_parts_meet(
+    std::vector<Mesh>* parts, const std::vector<std::pair<double, std::size_t>>& closed) {
+  using Primitive = CGAL::AABB_face_graph_triangle_primitive<Mesh>;
+  using Tree = CGAL::AABB_tree<CGAL::AABB_traits<Kernel, Primitive>>;
+  int treated = 0;
+  for (const auto& [area, k] : closed) {
+    Mesh& part = (*parts)[k];
+    std::vector<std::pair<Mesh::Face_index, Mesh::Face_index>> pairs;
+    PMP::self_intersections(part, std::back_inserter(pairs));
+    if (pairs.empty()) continue;
+    std::vector<Tree> others;
+    others.reserve(closed.size());
+    for (const auto& [other_area, j] : closed) {
+      if (j == k) continue;
+      const Mesh& other = (*parts)[j];
+      others.emplace_back(faces(other).first, faces(other).second, other);
+    }
+    auto near_another_part = [&](Mesh::Face_index f) {
+      const CGAL::Bbox_3 box = one_ring_box(part, f);
+      for (const Tree& tree : others) {
+        if (tree.do_intersect(box)) return true;
+      }
+      return false;
+    };
+    std::set<Mesh::Face_index> faces_to_treat;
+    for (const auto& [f, g] : pairs) {
+      if (near_another_part(f) || near_another_part(g)) {
+        faces_to_treat.insert(f);
+        faces_to_treat.insert(g);
+      }
+    }
+    if (faces_to_treat.empty()) continue;
+    treated += static_cast<int>(faces_to_treat.size());
+    (void)PMP::experimental::remove_self_intersections(faces_to_treat, part,
+                                                       CGAL::parameters::preserve_genus(false));
+    part.collect_garbage();
+    if (!CGAL::is_closed(part) || part.is_empty()) return -1;
+  }
+  return treated;
+}
+
 // One surface from several overlapping parts (a head or limbs modelled apart, eyes inside the
 // head): each part's holes are filled on its own surface, and the closed parts are united by
 // CGAL's corefinement, which keeps their triangles outside the others and cuts them where they
-// meet. The union checks for self-intersections only near where the parts meet (a failure there
-// goes to the wrap). Parts that cannot be closed are dropped when they hold at most
+// meet. The union checks for self-intersections only near where the parts meet; those are
+// removed on the parts and the union tried once more (a second failure goes to the wrap). Parts that cannot be closed are dropped when they hold at most
 // max_dropped_area_share of the area, and so are pieces left apart from the largest (nothing
 // overlaps them). `diagonal`: the input's bounding-box diagonal, which scales the hole bound and
 // the sliver removal. Returns "" on success, else why not.
@@ -293,20 +385,18 @@ std::string unite_parts(const TriangleMesh& soup, const RepairOptions& options, 
   }
   std::stable_sort(closed.begin(), closed.end(),
                    [](const auto& a, const auto& b) { return a.first > b.first; });
-  ExactMesh exact_union = to_exact(parts[closed.front().second]);
-  for (std::size_t k = 1; k < closed.size(); ++k) {
-    ExactMesh part = to_exact(parts[closed[k].second]);
-    ExactMesh out;
-    try {
-      if (!PMP::corefine_and_compute_union(exact_union, part, out,
-                                           CGAL::parameters::throw_on_self_intersection(true))) {
-        return "the union of the parts is not a manifold";
-      }
-    } catch (const PMP::Corefinement::Self_intersection_exception&) {
-      return "the parts intersect themselves where they meet";
-    }
-    exact_union = std::move(out);
+  ExactMesh exact_union;
+  std::string failure = union_of_parts(parts, closed, &exact_union);
+  if (failure == kSelfIntersectionWhereTheyMeet) {
+    // A surface that meets itself where the parts meet (a skin fold at a neck, a fill patch
+    // through a nearby wall): those self-intersections are removed and refilled on each part,
+    // and the union is tried once more.
+    const int removed = remove_self_intersections_where_parts_meet(&parts, closed);
+    if (removed < 0) return "removing the self-intersections where the parts meet failed";
+    result->self_intersection_faces_removed = removed;
+    failure = union_of_parts(parts, closed, &exact_union);
   }
+  if (!failure.empty()) return failure;
   Mesh united = to_inexact(exact_union);
   remove_slivers(&united, diagonal);
   const int apart = drop_small_pieces(&united, options.max_dropped_area_share);

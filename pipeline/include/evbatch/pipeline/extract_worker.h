@@ -13,9 +13,10 @@
 namespace evbatch::pipeline {
 
 inline constexpr const char* kExtractWorkerCommand = "__extract-skeleton";
-// Version of the extraction payload and of what makes it: 6 = repair by defect, remeshing,
-// heap-independent MCF on the input's canonical order, and the display proxy.
-inline constexpr int kExtractionPayloadVersion = 6;
+// Version of the extraction payload and of what makes it: 7 = repair by defect (self-intersections
+// where parts meet removed before their union), remeshing, heap-independent MCF on the input's
+// canonical order, and the display proxy.
+inline constexpr int kExtractionPayloadVersion = 7;
 
 // Exit code of a child that could not write because the disk is full (ENOSPC's number).
 inline constexpr int kExitDiskFull = 28;

@@ -4,8 +4,9 @@
 // local defects (non-manifold spots, flipped, degenerate or duplicate triangles) go through CGAL's
 // polygon-soup repair and orientation first, which cuts them open into small holes to fill.
 // Several components (parts modelled apart and overlapping) are each closed the same way and
-// united by CGAL's corefinement. What that cannot mend (large holes, parts that intersect
-// themselves, a fill or union that failed) is alpha-wrapped
+// united by CGAL's corefinement, after removing any self-intersections where the parts meet.
+// What that cannot mend (large holes, self-intersections that removal does not mend, a fill or
+// union that failed) is alpha-wrapped
 // (CGAL::alpha_wrap_3) into a closed, single-component, 2-manifold surface at an alpha derived
 // from the mesh's own scale.
 
@@ -72,6 +73,9 @@ struct RepairResult {
   int pieces_dropped = 0;
   // Closed parts joined into one surface ("united"; 1 when the others were dropped), else 0.
   int parts_united = 0;
+  // Faces of the parts cut out and refilled because they intersected their own part where the
+  // parts meet (the union refuses those); 0 when the first union succeeded.
+  int self_intersection_faces_removed = 0;
   double largest_hole_boundary = 0.0;  // longest boundary loop (model units), 0 without holes
   double alpha = 0.0;   // absolute wrap alpha used (model units); 0 when not wrapped
   // Which bound set the alpha: "finest", "open_hole" or "coarsest".
