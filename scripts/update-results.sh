@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Reruns the default zoo and (when ../shared is present) the SMAL_r and human sets, and writes
 # their tables into docs/results_<set>.md (quoted in the README). With --robustness, also runs
-# scripts/robustness on SMAL_r with 5 redraws of the clean set (about 15 minutes on 2 cores) and copies its table into
-# docs/results_robustness.md.
+# scripts/robustness on SMAL_r with 5 redraws of the clean set (about 15 minutes on 2 cores) and
+# copies its tables into docs/results_robustness.md.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 evbatch=${EVBATCH:-$root/build/pipeline/evbatch}
