@@ -561,6 +561,13 @@ class RobustnessDriver(unittest.TestCase):
         self.assertIn("| listing | precision | recall |", table)
         self.assertIn("| 5 | ", table)
         self.assertIn(f"Largest |d| of a redraw: dP {draws['max_abs_d']['precision']:.3f}", table)
+        # With consensus runs the redraws step by their number: listings 4-6 are the clean run's.
+        out = os.path.join(self.dir, "c")
+        options = {"skeleton": {"listing": 4, "consensus_runs": 3}}
+        result = self.run_driver(out, "--draws", "2", "--set", json.dumps(options))
+        self.assertEqual(result.returncode, 0, result.stderr)
+        with open(os.path.join(out, "robustness.json")) as f:
+            self.assertEqual(json.load(f)["draws"]["listings"], [7, 10])
         # Without --draws there is no "draws" entry; out-of-range counts are refused.
         result = self.run_driver(os.path.join(self.dir, "plain"))
         with open(os.path.join(self.dir, "plain", "robustness.json")) as f:
