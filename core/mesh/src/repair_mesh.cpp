@@ -262,7 +262,8 @@ void remove_slivers(Mesh* mesh, double diagonal) {
                                                           kNeedleRatio, 1e-3 * diagonal);
 }
 
-constexpr const char* kSelfIntersectionWhereTheyMeet = "the parts intersect themselves where they meet";
+constexpr const char* kSelfIntersectionWhereTheyMeet =
+    "the parts intersect themselves where they meet";
 
 // The corefinement union of the closed parts (`closed`: area and index, largest first) on exact
 // constructions; "" on success, else why not.
@@ -352,10 +353,11 @@ int remove_self_intersections_where_parts_meet(
 // head): each part's holes are filled on its own surface, and the closed parts are united by
 // CGAL's corefinement, which keeps their triangles outside the others and cuts them where they
 // meet. The union checks for self-intersections only near where the parts meet; those are
-// removed on the parts and the union tried once more (a second failure goes to the wrap). Parts that cannot be closed are dropped when they hold at most
-// max_dropped_area_share of the area, and so are pieces left apart from the largest (nothing
-// overlaps them). `diagonal`: the input's bounding-box diagonal, which scales the hole bound and
-// the sliver removal. Returns "" on success, else why not.
+// removed on the parts and the union tried once more (a second failure goes to the wrap). Parts
+// that cannot be closed are dropped when they hold at most max_dropped_area_share of the area,
+// and so are pieces left apart from the largest (nothing overlaps them). `diagonal`: the input's
+// bounding-box diagonal, which scales the hole bound and the sliver removal. Returns "" on
+// success, else why not.
 std::string unite_parts(const TriangleMesh& soup, const RepairOptions& options, double diagonal,
                         RepairResult* result) {
   const double max_length = options.max_hole_boundary_relative * diagonal;
