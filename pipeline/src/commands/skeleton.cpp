@@ -29,6 +29,11 @@ std::string extraction_line(const PreparedModel& model) {
   std::string line = "  repair " + repair.value("action", std::string("?"));
   const std::string reason = repair.value("reason", std::string());
   if (!reason.empty()) line += " (" + reason + ")";
+  const int refilled = repair.value("self_intersection_faces_removed", 0);
+  if (refilled > 0) {
+    line += ", " + std::to_string(refilled) +
+            " self-intersecting faces where the parts meet cut out and refilled";
+  }
   if (remesh.value("remeshed", false)) {
     line += "; remeshed " + std::to_string(remesh.value("vertices_before", 0)) + " -> " +
             std::to_string(remesh.value("vertices_after", 0)) + " vertices";
