@@ -216,11 +216,11 @@ TEST(RepairMesh, SelfIntersectionsWhereThePartsMeetAreRemovedBeforeTheUnion) {
   const RepairResult repaired = expect_united(mesh, 2);
   EXPECT_EQ(repaired.parts_united, 2);
   EXPECT_GT(repaired.self_intersection_faces_removed, 0);
-  // Every vertex lies inside neither part, about on one of them: the union's surface.
+  // Every vertex lies inside neither part and about on one of them: the union's surface.
   for (const Eigen::Vector3d& p : repaired.mesh.vertices) {
     const double body = ellipsoid_level(p, {0, 0, 0}, body_axes);
     const double head_level = ellipsoid_level(p, head_centre, head_axes);
-    EXPECT_GT(std::max(body, head_level), 0.9) << p.transpose();
+    EXPECT_GT(std::min(body, head_level), 0.9) << p.transpose();
     EXPECT_LT(std::min(body, head_level), 1.1) << p.transpose();
   }
 }
