@@ -22,6 +22,11 @@ target_compile_features(evbatch_mesh PUBLIC cxx_std_17)
 if(NOT TARGET CGAL::Eigen3_support)
   target_compile_definitions(evbatch_mesh PRIVATE CGAL_EIGEN3_ENABLED)
 endif()
+# CGAL's own checks change what CGAL does: in a Debug build they force exact evaluations and
+# throw where a Release build carries on (the experimental self-intersection removal has a
+# reachable assertion), so the library builds CGAL without them in every build type, for the
+# same skeleton bytes from any build.
+target_compile_definitions(evbatch_mesh PRIVATE CGAL_NDEBUG)
 
 # Measurement driver behind the table in docs/skeletons.md (usage there).
 find_package(nlohmann_json 3 REQUIRED)

@@ -570,12 +570,23 @@ class RobustnessDriver(unittest.TestCase):
             self.assertEqual(json.load(f)["draws"]["listings"], [7, 10])
         # Without --draws there is no "draws" entry; out-of-range counts are refused.
         result = self.run_driver(os.path.join(self.dir, "plain"))
+        self.assertEqual(result.returncode, 0, result.stderr)
         with open(os.path.join(self.dir, "plain", "robustness.json")) as f:
             self.assertNotIn("draws", json.load(f))
         for bad in ("-1", "10"):
             result = self.run_driver(os.path.join(self.dir, "bad"), "--draws", bad)
             self.assertEqual(result.returncode, 2)
             self.assertIn("--draws", result.stderr)
+        # Listings evbatch would refuse, and bad skeleton options, are refused before any run.
+        for options, message in (({"skeleton": {"listing": 999999}}, "above evbatch's 1000000"),
+                                 ({"skeleton": {"consensus_runs": 0}}, "skeleton.consensus_runs"),
+                                 ({"skeleton": {"listing": "1"}}, "skeleton.listing")):
+            with self.subTest(options=options):
+                out = os.path.join(self.dir, "refused")
+                result = self.run_driver(out, "--draws", "2", "--set", json.dumps(options))
+                self.assertEqual(result.returncode, 2, result.stderr)
+                self.assertIn(message, result.stderr)
+                self.assertFalse(os.path.exists(os.path.join(out, "clean")))
 
     def test_missing_coverage_fails_clearly(self):
         result = self.run_driver(os.path.join(self.dir, "r"), env={"FAKE_NO_COVERAGE": "1"})

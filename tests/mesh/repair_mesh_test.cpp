@@ -215,14 +215,22 @@ TEST(RepairMesh, SelfIntersectionsWhereThePartsMeetAreRemovedBeforeTheUnion) {
   append(&mesh, head);
   const RepairResult repaired = expect_united(mesh, 2);
   EXPECT_EQ(repaired.parts_united, 2);
+  // The fold's faces, not the head's: its two vertices touch at most a dozen triangles.
   EXPECT_GT(repaired.self_intersection_faces_removed, 0);
-  // Every vertex lies inside neither part and about on one of them: the union's surface.
+  EXPECT_LE(repaired.self_intersection_faces_removed, 12);
+  // Every vertex lies inside neither part and about on one of them: the union's surface, with
+  // about as much of each part as the plain union keeps (OverlappingPartsAreUnited...).
+  int on_body = 0, on_head = 0;
   for (const Eigen::Vector3d& p : repaired.mesh.vertices) {
     const double body = ellipsoid_level(p, {0, 0, 0}, body_axes);
     const double head_level = ellipsoid_level(p, head_centre, head_axes);
     EXPECT_GT(std::min(body, head_level), 0.9) << p.transpose();
     EXPECT_LT(std::min(body, head_level), 1.1) << p.transpose();
+    on_body += std::abs(body - 1.0) < 0.05;
+    on_head += std::abs(head_level - 1.0) < 0.05;
   }
+  EXPECT_GT(on_body, 300);
+  EXPECT_GT(on_head, 100);
 }
 
 TEST(RepairMesh, APartWithASmallHoleIsFilledBeforeTheUnion) {

@@ -288,8 +288,9 @@ std::string union_of_parts(const std::vector<Mesh>& parts,
   return "";
 }
 
-// The box around face f and the faces that share a vertex with it: where the corefinement looks
-// for self-intersections when f meets another part.
+// The box around face f and the faces that share a vertex with it: a margin around f, since the
+// corefinement checks for self-intersections among the faces whose boxes meet the other part's
+// edges, which a test of f's own triangle alone can miss.
 CGAL::Bbox_3 one_ring_box(const Mesh& mesh, Mesh::Face_index f) {
   CGAL::Bbox_3 box;
   for (Mesh::Vertex_index v : CGAL::vertices_around_face(mesh.halfedge(f), mesh)) {
@@ -303,11 +304,12 @@ CGAL::Bbox_3 one_ring_box(const Mesh& mesh, Mesh::Face_index f) {
   return box;
 }
 
-// Removes, on each closed part, the self-intersecting face pairs of which a face's one-ring box
-// meets another closed part's triangles, by CGAL's remove_self_intersections (the faces cut out,
-// the hole refilled and smoothed; the genus may change). Self-intersections away from the other
-// parts (a closed mouth, a folded ear) are left as they are: the union tolerates them. Returns
-// the number of faces treated, or -1 when a part does not stay closed.
+// Treats, on each closed part, the self-intersecting face pairs of which a face's one-ring box
+// meets another closed part's triangles, by CGAL's remove_self_intersections (which smooths the
+// region or cuts it out and refills it, growing it where needed; the genus may change).
+// Self-intersections away from the other parts (a closed mouth, a folded ear) are left as they
+// are: the union tolerates them. Returns the number of faces selected for treatment, or -1 when
+// a part does not stay closed.
 int remove_self_intersections_where_parts_meet(
     std::vector<Mesh>* parts, const std::vector<std::pair<double, std::size_t>>& closed) {
   using Primitive = CGAL::AABB_face_graph_triangle_primitive<Mesh>;
@@ -391,12 +393,16 @@ std::string unite_parts(const TriangleMesh& soup, const RepairOptions& options, 
   std::string failure = union_of_parts(parts, closed, &exact_union);
   if (failure == kSelfIntersectionWhereTheyMeet) {
     // A surface that meets itself where the parts meet (a skin fold at a neck, a fill patch
-    // through a nearby wall): those self-intersections are removed and refilled on each part,
-    // and the union is tried once more.
-    const int removed = remove_self_intersections_where_parts_meet(&parts, closed);
-    if (removed < 0) return "removing the self-intersections where the parts meet failed";
-    result->self_intersection_faces_removed = removed;
+    // through a nearby wall): those self-intersections are treated on each part, and the union
+    // is tried once more.
+    const int treated = remove_self_intersections_where_parts_meet(&parts, closed);
+    if (treated < 0) return "removing the self-intersections where the parts meet failed";
+    if (treated == 0) return failure + " (none close enough to another part to treat)";
+    result->self_intersection_faces_removed = treated;
     failure = union_of_parts(parts, closed, &exact_union);
+    if (failure == kSelfIntersectionWhereTheyMeet) {
+      failure += ", still after treating " + std::to_string(treated) + " faces";
+    }
   }
   if (!failure.empty()) return failure;
   Mesh united = to_inexact(exact_union);
@@ -517,6 +523,7 @@ RepairResult repair_mesh(const TriangleMesh& mesh, const MeshCheck& check,
     result.reason += "; " + failure;
     result.holes = united.holes;
     result.largest_hole_boundary = united.largest_hole_boundary;
+    result.self_intersection_faces_removed = united.self_intersection_faces_removed;
   }
 
   // Wrap, at the finest alpha that keeps the ball out of the holes left open.

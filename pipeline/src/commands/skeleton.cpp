@@ -32,7 +32,8 @@ std::string extraction_line(const PreparedModel& model) {
   const int refilled = repair.value("self_intersection_faces_removed", 0);
   if (refilled > 0) {
     line += ", " + std::to_string(refilled) +
-            " self-intersecting faces where the parts meet cut out and refilled";
+            " self-intersecting faces where the parts meet treated (smoothed, or cut out and "
+            "refilled)";
   }
   if (remesh.value("remeshed", false)) {
     line += "; remeshed " + std::to_string(remesh.value("vertices_before", 0)) + " -> " +

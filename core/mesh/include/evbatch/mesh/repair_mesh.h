@@ -73,8 +73,10 @@ struct RepairResult {
   int pieces_dropped = 0;
   // Closed parts joined into one surface ("united"; 1 when the others were dropped), else 0.
   int parts_united = 0;
-  // Faces of the parts cut out and refilled because they intersected their own part where the
-  // parts meet (the union refuses those); 0 when the first union succeeded.
+  // Faces of the parts treated (smoothed, or cut out and refilled) because they intersected
+  // their own part where the parts meet, which the union refuses; 0 when none was (the first
+  // union succeeded, or no such face lay near another part). Also set when the retried union
+  // failed too and the mesh was wrapped.
   int self_intersection_faces_removed = 0;
   double largest_hole_boundary = 0.0;  // longest boundary loop (model units), 0 without holes
   double alpha = 0.0;   // absolute wrap alpha used (model units); 0 when not wrapped
